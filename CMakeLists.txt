@@ -1,0 +1,122 @@
+cmake_minimum_required(VERSION 3.25)
+project(anydim VERSION 0.1.0 DESCRIPTION "Dimension-agnostic physics kernels for animation" LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE) # CGAL and every benchmark want Release
+endif()
+
+set(ANYDIM_TOP_LEVEL OFF)
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(ANYDIM_TOP_LEVEL ON)
+endif()
+option(ANYDIM_BUILD_TESTS "Build the test suite" ${ANYDIM_TOP_LEVEL})
+option(ANYDIM_BUILD_EXAMPLES "Build the examples" ${ANYDIM_TOP_LEVEL})
+option(ANYDIM_BUILD_BENCH "Build the benchmarks" ${ANYDIM_TOP_LEVEL})
+option(ANYDIM_INSTALL "Generate the install target" ${ANYDIM_TOP_LEVEL})
+set(ANYDIM_SANITIZE "" CACHE STRING "Sanitizers for tests/examples, e.g. address,undefined")
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# ---- dependencies -------------------------------------------------------------------------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(AnydimSuiteSparse QUIET)
+find_package(CGAL QUIET)
+find_package(TBB QUIET CONFIG)
+find_package(nlohmann_json 3 QUIET CONFIG)
+find_package(Boost 1.74 QUIET)
+
+# ---- the header-only library ----------------------------------------------------------------------
+file(GLOB_RECURSE ANYDIM_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/anydim/*.hpp)
+add_library(anydim INTERFACE)
+add_library(anydim::anydim ALIAS anydim)
+target_sources(anydim INTERFACE FILE_SET HEADERS BASE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include FILES ${ANYDIM_HEADERS})
+target_compile_features(anydim INTERFACE cxx_std_20)
+target_link_libraries(anydim INTERFACE Eigen3::Eigen)
+set(ANYDIM_EXPORTED anydim)
+
+# Optional parts: small interface targets that switch features on (STYLE: CGAL_Eigen3_support).
+macro(anydim_optional name)
+  add_library(anydim_${name} INTERFACE)
+  add_library(anydim::${name} ALIAS anydim_${name})
+  set_target_properties(anydim_${name} PROPERTIES EXPORT_NAME ${name})
+  list(APPEND ANYDIM_EXPORTED anydim_${name})
+endmacro()
+
+set(ANYDIM_HAS_SUITESPARSE ${AnydimSuiteSparse_FOUND})
+if(ANYDIM_HAS_SUITESPARSE)
+  anydim_optional(suitesparse)
+  target_link_libraries(anydim_suitesparse INTERFACE anydim AnydimSuiteSparse::cholmod AnydimSuiteSparse::spqr
+                                                     AnydimSuiteSparse::umfpack AnydimSuiteSparse::config)
+  target_compile_definitions(anydim_suitesparse INTERFACE ANYDIM_HAS_SUITESPARSE)
+endif()
+set(ANYDIM_HAS_CGAL ${CGAL_FOUND})
+if(ANYDIM_HAS_CGAL)
+  anydim_optional(cgal)
+  target_link_libraries(anydim_cgal INTERFACE anydim CGAL::CGAL)
+  target_compile_definitions(anydim_cgal INTERFACE ANYDIM_HAS_CGAL)
+endif()
+set(ANYDIM_HAS_TBB ${TBB_FOUND})
+if(ANYDIM_HAS_TBB)
+  anydim_optional(tbb)
+  target_link_libraries(anydim_tbb INTERFACE anydim TBB::tbb)
+  target_compile_definitions(anydim_tbb INTERFACE ANYDIM_HAS_TBB)
+endif()
+set(ANYDIM_HAS_JSON ${nlohmann_json_FOUND})
+if(ANYDIM_HAS_JSON)
+  anydim_optional(json)
+  target_link_libraries(anydim_json INTERFACE anydim nlohmann_json::nlohmann_json)
+  target_compile_definitions(anydim_json INTERFACE ANYDIM_HAS_JSON)
+endif()
+
+# Everything our own programs link: the library plus every optional part that was found.
+add_library(anydim_all INTERFACE)
+target_link_libraries(anydim_all INTERFACE ${ANYDIM_EXPORTED})
+if(Boost_FOUND)
+  target_link_libraries(anydim_all INTERFACE Boost::headers)
+endif()
+
+# Warnings are errors in our own code; third-party headers come in as SYSTEM (imported targets).
+function(anydim_strict target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # g++ 12 reports false positives inside inlined Eigen/CGAL code at -O2+ (GCC bug 105562 family).
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized -Wno-array-bounds -Wno-stringop-overflow)
+  endif()
+  if(ANYDIM_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=${ANYDIM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    target_link_options(${target} PRIVATE -fsanitize=${ANYDIM_SANITIZE})
+  endif()
+endfunction()
+
+# A program of ours (example or benchmark): strict warnings, links everything found.
+function(anydim_program target)
+  add_executable(${target} ${ARGN})
+  target_link_libraries(${target} PRIVATE anydim_all)
+  anydim_strict(${target})
+endfunction()
+
+if(ANYDIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ANYDIM_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(ANYDIM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# ---- install + export -----------------------------------------------------------------------------
+if(ANYDIM_INSTALL)
+  set(ANYDIM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/anydim)
+  install(TARGETS ${ANYDIM_EXPORTED} EXPORT anydimTargets FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT anydimTargets NAMESPACE anydim:: DESTINATION ${ANYDIM_CMAKE_DIR})
+  configure_package_config_file(cmake/anydimConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/anydimConfig.cmake
+                                INSTALL_DESTINATION ${ANYDIM_CMAKE_DIR})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/anydimConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/anydimConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/anydimConfigVersion.cmake
+                cmake/FindAnydimSuiteSparse.cmake DESTINATION ${ANYDIM_CMAKE_DIR})
+endif()
