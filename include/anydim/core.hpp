@@ -6,3 +6,4 @@
 #include <anydim/core/scalar.hpp>
 #include <anydim/core/timer.hpp>
 #include <anydim/core/vec.hpp>
+#include <anydim/core/velocity_field.hpp>
