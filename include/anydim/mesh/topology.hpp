@@ -13,6 +13,9 @@
 //   manifold_face_pairs<K> every (K-1)-face with exactly two incident K-simplices, with both: the
 //                          hinge stencils of shell bending (K = 2, eq. 4.12) and the bending/twist
 //                          stencils of a rod (K = 1, eq. 4.4-4.6).
+//   is_maximal<K>, exported_simplices<K>  simplices in no higher simplex / what writers store.
+//   embedded_simplices<J,K>, touching_vertices<J,K>  where tagged models share simplices / vertices.
+//   extract_simplices<K>, euler_characteristic
 //   components<K>          connected components through shared (K-1)-faces or through shared vertices.
 //   orient_consistently<K> flips K-simplices so that neighbours across a manifold (K-1)-face induce
 //                          opposite orientations on it; reports non-orientable components (a Moebius
@@ -22,6 +25,7 @@
 #include <limits>
 #include <numeric>
 #include <queue>
+#include <type_traits>
 #include <vector>
 
 namespace anydim {
@@ -99,6 +103,97 @@ template <int K>
 requires SimplexDimension<K>
 bool is_boundary_face(const SimplicialComplex& c, int j, SimplexFilter f = SimplexFilter::all) {
   return detail::selected_coface_count<K>(c, j, f) == 1;
+}
+
+/// True when K-simplex id is a face of no higher-dimensional simplex (a free rod edge, a shell
+/// triangle not on a tet, any tet).
+template <int K>
+requires SimplexDimension<K>
+bool is_maximal(const SimplicialComplex& c, int id) {
+  if constexpr (K == 3)
+    return true;
+  else if constexpr (K == 2)
+    return c.coface_count<2, 3>(id) == 0;
+  else
+    return c.coface_count<1, 2>(id) == 0 && c.coface_count<1, 3>(id) == 0;
+}
+
+/// K-simplices that are tagged or maximal: what a file writer must store so that reading it back
+/// gives the same complex and tags.
+template <int K>
+requires SimplexDimension<K> std::vector<int> exported_simplices(const SimplicialComplex& c) {
+  std::vector<int> out;
+  for (int id = 0; id < c.count<K>(); ++id)
+    if (c.is_tagged<K>(id) || is_maximal<K>(c, id)) out.push_back(id);
+  return out;
+}
+
+/// Tagged J-simplices that are faces of at least one tagged K-simplex (J < K): rods embedded along
+/// shell edges (1, 2) or tet edges (1, 3), shells on tet faces (2, 3) -- the curve and surface
+/// connections of thesis ch. 5 are found from these.
+template <int J, int K>
+requires SimplexDimension<J> && SimplexDimension<K> &&
+    (J < K) std::vector<int> embedded_simplices(const SimplicialComplex& c) {
+  std::vector<int> out;
+  for (int id : c.tagged<J>())
+    for (int k : c.cofaces<J, K>(id))
+      if (c.is_tagged<K>(k)) {
+        out.push_back(id);
+        break;
+      }
+  return out;
+}
+
+/// Vertices of at least one tagged J-simplex and at least one tagged K-simplex (J <= K; with J == K
+/// every vertex of a tagged K-simplex): where two models meet (point connections, thesis ch. 5).
+template <int J, int K>
+requires SimplexDimension<J> && SimplexDimension<K> &&
+    (J <= K) std::vector<int> touching_vertices(const SimplicialComplex& c) {
+  std::vector<int> out;
+  for (int v = 0; v < c.vertex_count(); ++v) {
+    auto any_tagged = [&]<int M>(std::integral_constant<int, M>) {
+      for (int s : c.cofaces<0, M>(v))
+        if (c.is_tagged<M>(s)) return true;
+      return false;
+    };
+    if (any_tagged(std::integral_constant<int, J>{}) && any_tagged(std::integral_constant<int, K>{}))
+      out.push_back(v);
+  }
+  return out;
+}
+
+/// The K-simplices `ids` of c as a complex of their own, with vertices renumbered compactly
+/// (vertex_of[new] = old id) and materials and tags carried over.
+struct Submesh {
+  SimplicialComplex mesh;
+  std::vector<int> vertex_of;
+};
+template <int K>
+requires SimplexDimension<K> Submesh extract_simplices(const SimplicialComplex& c,
+                                                       const std::vector<int>& ids) {
+  Submesh out;
+  for (const auto& m : c.material_table())
+    out.mesh.add_material(m);
+  std::vector<int> fresh(static_cast<std::size_t>(c.vertex_count()), -1);
+  for (int id : ids) {
+    Simplex<K> s = c.simplex<K>(id);
+    for (auto& v : s) {
+      int& n = fresh[static_cast<std::size_t>(v)];
+      if (n < 0) {
+        n = out.mesh.add_vertex(c.position(v));
+        out.vertex_of.push_back(v);
+      }
+      v = n;
+    }
+    const int nid = out.mesh.add<K>(s);
+    if (c.is_tagged<K>(id)) out.mesh.tag<K>(nid, c.material<K>(id));
+  }
+  return out;
+}
+
+/// Euler characteristic V - E + F - T of the complex (every simplex counted once).
+inline int euler_characteristic(const SimplicialComplex& c) {
+  return c.vertex_count() - c.count<1>() + c.count<2>() - c.count<3>();
 }
 
 /// A (K-1)-face shared by exactly two K-simplices; `local[i]` is the face's position in
