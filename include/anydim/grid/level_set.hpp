@@ -27,7 +27,7 @@ constexpr IVec<D> uniform_degrees(int n) {
   return d;
 }
 template <int D>
-std::string index_string(const IVec<D>& i) {
+std::string level_set_index_string(const IVec<D>& i) {
   std::string s = "(";
   for (int a = 0; a < D; ++a)
     s += std::to_string(i[a]) + (a + 1 < D ? ", " : ")");
@@ -120,7 +120,7 @@ private:
     f.for_each([&](const IVec<D>& i) {
       const double v = f(i);
       if (!std::isfinite(v))
-        raise<input_error>("NodeLevelSet: level set value at node ", detail::index_string<D>(i),
+        raise<input_error>("NodeLevelSet: level set value at node ", detail::level_set_index_string<D>(i),
                            " is not finite (", v, ")");
     });
   }
