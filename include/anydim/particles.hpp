@@ -1,0 +1,6 @@
+#pragma once
+// Umbrella header of the particles module: seeding, tracing through any VelocityField, distribution
+// metrics (and, from the fluid side, emitters, collision policies and splatting).
+#include <anydim/particles/metrics.hpp>
+#include <anydim/particles/seeding.hpp>
+#include <anydim/particles/tracing.hpp>
