@@ -1,0 +1,169 @@
+#pragma once
+// ElasticModel<Terms...>: the DOF layout, lumped masses, rod frames and a compile-time list of
+// energy terms of one simulated object (DESIGN 1.8, 1.9).
+//
+// The term list is a configuration type: a model without DiscreteElasticRod (or any other term that
+// reads rod frames) keeps no frames and does no frame updates (`has_rods` is false at compile time);
+// a term type with no stencils costs an empty loop. New terms (e.g. connection energies) extend a
+// model with `extend(model, term)`, which returns ElasticModel<Terms..., New>.
+#include <anydim/core/errors.hpp>
+#include <anydim/elastic/energy_concepts.hpp>
+#include <anydim/elastic/rod_frames.hpp>
+
+#include <cstddef>
+#include <Eigen/SparseCore>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+namespace anydim {
+
+template <EnergyTerm... Terms>
+class ElasticModel {
+public:
+  using terms_type = std::tuple<Terms...>;
+  static constexpr std::size_t term_count = sizeof...(Terms);
+  static constexpr bool has_rods = (uses_rod_frames<Terms>() || ... || false);
+
+  ElasticModel() = default;
+  /// `q0` is the initial DOF vector (layout.size()), `mass` the lumped mass of every DOF (rotational
+  /// inertia for angle DOFs).
+  ElasticModel(DofLayout layout, Eigen::VectorXd q0, Eigen::VectorXd mass, terms_type terms,
+               RodFrames frames = {})
+      : layout_(layout), q0_(std::move(q0)), mass_(std::move(mass)), terms_(std::move(terms)),
+        frames_(std::move(frames)) {
+    if (q0_.size() != layout_.size() || mass_.size() != layout_.size())
+      raise<input_error>("ElasticModel: DOF vector (", q0_.size(), ") and masses (", mass_.size(),
+                         ") must have the layout's size ", layout_.size());
+    for (int i = 0; i < mass_.size(); ++i)
+      if (!(mass_[i] >= 0.0) || !std::isfinite(mass_[i]))
+        raise<input_error>("ElasticModel: mass of DOF ", i, " is ", mass_[i]);
+    if (!q0_.allFinite()) raise<input_error>("ElasticModel: initial DOF vector is not finite");
+    if (has_rods && frames_.size() != layout_.angles)
+      raise<input_error>("ElasticModel: ", frames_.size(), " rod frames for ", layout_.angles, " angle DOFs");
+    if (!has_rods && layout_.angles != 0)
+      raise<input_error>("ElasticModel: angle DOFs without a term that uses rod frames");
+  }
+
+  [[nodiscard]] const DofLayout& layout() const { return layout_; }
+  [[nodiscard]] const Eigen::VectorXd& initial_dofs() const { return q0_; }
+  [[nodiscard]] const Eigen::VectorXd& mass() const { return mass_; }
+  [[nodiscard]] Eigen::VectorXd& mass() { return mass_; }
+  [[nodiscard]] terms_type& terms() { return terms_; }
+  [[nodiscard]] const terms_type& terms() const { return terms_; }
+  template <std::size_t I>
+  [[nodiscard]] auto& term() {
+    return std::get<I>(terms_);
+  }
+  template <std::size_t I>
+  [[nodiscard]] const auto& term() const {
+    return std::get<I>(terms_);
+  }
+  template <class T>
+  [[nodiscard]] T& term() {
+    return std::get<T>(terms_);
+  }
+  template <class T>
+  [[nodiscard]] const T& term() const {
+    return std::get<T>(terms_);
+  }
+  [[nodiscard]] RodFrames& frames() { return frames_; }
+  [[nodiscard]] const RodFrames& frames() const { return frames_; }
+
+  /// The configuration energies read for DOF vector q (rod frames only when the model has rods).
+  [[nodiscard]] Configuration configuration(const Eigen::VectorXd& q) const {
+    return Configuration(q, layout_, has_rods ? &frames_ : nullptr);
+  }
+
+  /// Calls f(term) for every term (compile-time unrolled).
+  template <class F>
+  void for_each_term(F&& f) {
+    std::apply([&](auto&... t) { (f(t), ...); }, terms_);
+  }
+  template <class F>
+  void for_each_term(F&& f) const {
+    std::apply([&](const auto&... t) { (f(t), ...); }, terms_);
+  }
+
+  /// Total elastic energy at q (serial; the integrator assembles in parallel).
+  [[nodiscard]] double energy(const Eigen::VectorXd& q) const {
+    const Configuration c = configuration(q);
+    double e = 0.0;
+    for_each_term([&](const auto& t) {
+      using T = std::decay_t<decltype(t)>;
+      LocalEnergy<T::stencil_dofs> out;
+      const EvalRequest req{EvalOrder::value, HessianProjection::none};
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        if (!t.evaluate(i, c, req, out))
+          raise<input_error>("ElasticModel::energy: stencil ", i, " is not admissible at this configuration");
+        e += out.value;
+      }
+    });
+    return e;
+  }
+
+  /// Gradient of the total elastic energy at q (serial; for diagnostics and tests).
+  [[nodiscard]] Eigen::VectorXd gradient(const Eigen::VectorXd& q) const {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(layout_.size());
+    visit_stencils(q, EvalOrder::gradient, HessianProjection::none, [&](const auto& dofs, const auto& e) {
+      for (std::size_t a = 0; a < dofs.size(); ++a)
+        g[dofs[a]] += e.gradient[static_cast<Eigen::Index>(a)];
+    });
+    return g;
+  }
+
+  /// Full symmetric Hessian of the elastic energy at q over all DOFs (serial; for diagnostics,
+  /// stability analysis and tests), each stencil projected as `projection` says.
+  [[nodiscard]] Eigen::SparseMatrix<double>
+  hessian(const Eigen::VectorXd& q, HessianProjection projection = HessianProjection::none) const {
+    std::vector<Eigen::Triplet<double>> trip;
+    visit_stencils(q, EvalOrder::hessian, projection, [&](const auto& dofs, const auto& e) {
+      for (std::size_t a = 0; a < dofs.size(); ++a)
+        for (std::size_t b = 0; b < dofs.size(); ++b)
+          trip.emplace_back(dofs[a], dofs[b],
+                            e.hessian(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)));
+    });
+    Eigen::SparseMatrix<double> H(layout_.size(), layout_.size());
+    H.setFromTriplets(trip.begin(), trip.end());
+    return H;
+  }
+
+  /// After an accepted step at q: transport the rod frames (if any), then every term's end_step.
+  void end_step(const Eigen::VectorXd& q) {
+    if constexpr (has_rods) frames_.update([&](int v) -> Vec3 { return q.segment<3>(3 * v); });
+    const Configuration c = configuration(q);
+    for_each_term([&](auto& t) { anydim::end_step(t, c); });
+  }
+
+private:
+  template <class F>
+  void visit_stencils(const Eigen::VectorXd& q, EvalOrder order, HessianProjection projection, F&& f) const {
+    const Configuration c = configuration(q);
+    for_each_term([&](const auto& t) {
+      using T = std::decay_t<decltype(t)>;
+      LocalEnergy<T::stencil_dofs> out;
+      const EvalRequest req{order, projection};
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        if (!t.evaluate(i, c, req, out))
+          raise<input_error>("ElasticModel: stencil ", i, " is not admissible at this configuration");
+        f(t.dofs(i), out);
+      }
+    });
+  }
+
+  DofLayout layout_;
+  Eigen::VectorXd q0_;
+  Eigen::VectorXd mass_;
+  terms_type terms_;
+  RodFrames frames_;
+};
+
+/// A model with one more energy term (e.g. a connection energy of the connect module).
+template <EnergyTerm New, EnergyTerm... Terms>
+ElasticModel<Terms..., New> extend(ElasticModel<Terms...> model, New term) {
+  return ElasticModel<Terms..., New>(
+      model.layout(), model.initial_dofs(), model.mass(),
+      std::tuple_cat(std::move(model.terms()), std::make_tuple(std::move(term))), std::move(model.frames()));
+}
+
+} // namespace anydim

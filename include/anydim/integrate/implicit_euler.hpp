@@ -1,0 +1,576 @@
+#pragma once
+// Implicit Euler in the dx form of eq. 4.2, solved by Newton on the incremental potential
+// (DESIGN 1.8; thesis ch. 4 intro and §5.3).
+//
+// With x = x_n + dx, one step minimises
+//   Phi(dx) = 1/(2h^2) (dx - h v_n)^T M (dx - h v_n)           inertia
+//           + alpha/(2h) dx^T M dx + beta/(2h) dx^T K_n dx      Rayleigh damping (mass, stiffness)
+//           + E(x_n + dx) - f_ext . (x_n + dx) + E_contact
+// whose stationarity condition is M dx = h M v_n + h^2 (f(x_{n+1}) + damping); the first Newton
+// iterate from dx = 0 is exactly eq. 4.2, (M - h^2 df/dx) dx = h M v_n + h^2 f_n (with alpha = beta = 0).
+// K_n is the PSD-projected elastic Hessian at the start of the step (the Rayleigh stiffness term
+// is then an exact quadratic potential, so damping never adds energy). Newton uses per-stencil
+// PSD-projected Hessians, a backtracking (Armijo) line search, and stops when the Newton step is
+// below `newton_tolerance` (times the model's size for positions, in radians for angles).
+// Linear solves: CHOLMOD supernodal LLT / SimplicialLDLT / CG (linear_solver.hpp), with the pattern
+// and symbolic factorisation reused across iterations and steps.
+//
+// After each accepted step: rod reference frames are parallel transported in time, then every
+// energy term's end_step hook runs (reference-twist anchors, connections' incremental angles).
+// A failed step (no convergence within max_newton_iterations, NaN, a stencil that stays
+// inadmissible) keeps the last good state and throws step_error, unless adaptive step halving is on.
+#include <anydim/core/errors.hpp>
+#include <anydim/core/timer.hpp>
+#include <anydim/core/vec.hpp>
+#include <anydim/elastic/energy_concepts.hpp>
+#include <anydim/integrate/detail/assembly.hpp>
+#include <anydim/integrate/linear_solver.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace anydim {
+
+/// A ground plane {x : normal . x = offset} with a simple contact response (full collision handling
+/// after Bridson et al. 2002 comes later).
+struct GroundPlane {
+  enum class Response {
+    penalty,   // E = 1/2 k m_v d^2 per vertex at depth d (inside Newton; k in 1/s^2)
+    projection // after the step: move vertices onto the plane, remove the inward velocity
+  };
+  Vec3 normal = Vec3::UnitZ();
+  double offset = 0.0;
+  Response response = Response::penalty;
+  double stiffness = 1e4;
+  double friction = 0.0; // projection: tangential speed reduced by friction * |normal speed removed|
+};
+
+struct IntegratorOptions {
+  double dt = 1.0 / 24.0;
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);
+  double mass_damping = 0.0;      // alpha: damping force -alpha M v
+  double stiffness_damping = 0.0; // beta: damping force -beta K v
+  int max_newton_iterations = 50;
+  double newton_tolerance = 1e-6; // max |Newton step| <= tol * model size (positions), <= tol (angles)
+  HessianProjection projection = HessianProjection::clamp;
+  LinearSolverKind linear_solver = LinearSolverKind::cholmod;
+  double cg_tolerance = 1e-8;
+  int cg_max_iterations = 20000;
+  bool adaptive_step_halving = false;
+  int max_halvings = 6;
+  double armijo = 1e-4;
+  int max_line_search = 40;
+  std::optional<GroundPlane> ground;
+};
+
+struct NewtonReport {
+  int iterations = 0;
+  bool converged = false;
+  std::vector<double> residuals;  // ||grad Phi|| over the free DOFs at each iterate
+  std::vector<double> step_norms; // max |Newton step| at each iterate
+  int line_search_backtracks = 0;
+  long linear_iterations = 0; // CG iterations (1 per direct solve)
+  int regularisations = 0;    // factorisations that needed a diagonal shift or projection
+  double assembly_seconds = 0.0;
+  double linear_seconds = 0.0; // factorisation + solve
+  double seconds = 0.0;
+};
+
+struct StepReport {
+  NewtonReport newton; // accumulated over substeps
+  int substeps = 0;
+};
+
+template <class Model>
+class ImplicitEuler {
+public:
+  using Matrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+  explicit ImplicitEuler(Model& model, IntegratorOptions options = {})
+      : model_(&model), options_(std::move(options)), q_(model.initial_dofs()),
+        v_(Eigen::VectorXd::Zero(model.layout().size())),
+        solver_(options_.linear_solver, options_.cg_tolerance, options_.cg_max_iterations) {
+    const int n = model.layout().size();
+    fixed_.assign(static_cast<std::size_t>(n), 0);
+    scripts_.resize(static_cast<std::size_t>(n));
+    external_ = Eigen::VectorXd::Zero(n);
+    // model size: bounding-box diagonal of the initial positions (scales the Newton tolerance)
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (int v = 0; v < model.layout().vertices; ++v) {
+      lo = lo.cwiseMin(q_.segment<3>(3 * v));
+      hi = hi.cwiseMax(q_.segment<3>(3 * v));
+    }
+    size_ = model.layout().vertices > 0 ? std::max((hi - lo).norm(), 1e-12) : 1.0;
+    check_options();
+    (void)model.energy(q_); // raises input_error naming the stencil when the start is not admissible
+  }
+
+  // --- state ---------------------------------------------------------------------------------------
+  [[nodiscard]] const Eigen::VectorXd& dofs() const { return q_; }
+  [[nodiscard]] const Eigen::VectorXd& velocity() const { return v_; }
+  [[nodiscard]] double time() const { return t_; }
+  [[nodiscard]] Vec3 position(int v) const { return q_.segment<3>(3 * v); }
+  [[nodiscard]] Model& model() { return *model_; }
+  [[nodiscard]] IntegratorOptions& options() { return options_; }
+  [[nodiscard]] const IntegratorOptions& options() const { return options_; }
+  [[nodiscard]] StageTimer& timer() { return timer_; }
+  [[nodiscard]] const SymmetricSolver& solver() const { return solver_; }
+  [[nodiscard]] double model_size() const { return size_; }
+  [[nodiscard]] int free_dof_count() const { return static_cast<int>(free_.size()); }
+
+  void set_state(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
+    if (q.size() != q_.size() || v.size() != v_.size())
+      raise<input_error>("ImplicitEuler::set_state: wrong sizes");
+    if (!q.allFinite() || !v.allFinite()) raise<input_error>("ImplicitEuler::set_state: state is not finite");
+    q_ = q;
+    v_ = v;
+  }
+  void set_velocity(const Eigen::VectorXd& v) { set_state(q_, v); }
+
+  // --- boundary conditions ---------------------------------------------------------------------------
+  /// Fixes vertex v at its current position.
+  void pin_vertex(int v) {
+    check_vertex(v);
+    for (int c = 0; c < 3; ++c)
+      fix(3 * v + c, {});
+  }
+  /// Fixes the material angle of rod edge e at its current value.
+  void pin_angle(int e) {
+    check_angle(e);
+    fix(model_->layout().angle(e), {});
+  }
+  /// Scripted (kinematic) vertex: its position at time t is x(t).
+  void script_vertex(int v, std::function<Vec3(double)> x) {
+    check_vertex(v);
+    auto shared = std::make_shared<std::function<Vec3(double)>>(std::move(x));
+    for (int c = 0; c < 3; ++c)
+      fix(3 * v + c, [shared, c](double t) { return (*shared)(t)[c]; });
+  }
+  /// Scripted material angle of rod edge e (e.g. a prescribed rotation theta(t) = omega t).
+  void script_angle(int e, std::function<double(double)> theta) {
+    check_angle(e);
+    fix(model_->layout().angle(e), std::move(theta));
+  }
+  /// Frees a pinned or scripted DOF.
+  void release_dof(int d) {
+    if (fixed_[static_cast<std::size_t>(d)]) {
+      fixed_[static_cast<std::size_t>(d)] = 0;
+      scripts_[static_cast<std::size_t>(d)] = {};
+      pattern_dirty_ = true;
+    }
+  }
+  void release_vertex(int v) {
+    for (int c = 0; c < 3; ++c)
+      release_dof(3 * v + c);
+  }
+  [[nodiscard]] bool is_fixed(int d) const { return fixed_[static_cast<std::size_t>(d)] != 0; }
+  /// Constant external force per DOF (added to gravity; torque for angle DOFs).
+  void set_external_force(const Eigen::VectorXd& f) {
+    if (f.size() != q_.size() || !f.allFinite())
+      raise<input_error>("ImplicitEuler::set_external_force: bad vector");
+    external_ = f;
+  }
+
+  // --- energies --------------------------------------------------------------------------------------
+  [[nodiscard]] double kinetic_energy() const { return 0.5 * v_.dot(model_->mass().cwiseProduct(v_)); }
+  [[nodiscard]] double elastic_energy() const { return model_->energy(q_); }
+  /// Elastic + gravity + external-force + contact potential at the current state.
+  [[nodiscard]] double potential_energy() const {
+    return model_->energy(q_) - external_force_vector().dot(q_) + contact_energy(q_, nullptr, nullptr);
+  }
+
+  // --- stepping --------------------------------------------------------------------------------------
+  /// Advances by options().dt. Throws step_error (state unchanged) on failure unless adaptive halving
+  /// is on, in which case the step is split recursively up to max_halvings times (on final failure
+  /// the state is the last accepted substep).
+  StepReport step() {
+    check_options();
+    StepReport rep;
+    advance(options_.dt, 0, rep);
+    return rep;
+  }
+
+  /// Newton on E(x) - f_ext . x with the fixed DOFs at their values at the current time (a static
+  /// equilibrium; inertia and damping off). Frames and hooks are updated as after a step. Throws
+  /// solver_error (state unchanged) on failure.
+  NewtonReport solve_static(int max_iterations = 200) {
+    check_options();
+    prepare_pattern();
+    Eigen::VectorXd x = q_;
+    apply_scripts(x, t_);
+    NewtonReport rep;
+    std::string why;
+    if (!newton(0.0, x, q_, v_, max_iterations, rep, why))
+      raise<solver_error>("ImplicitEuler::solve_static: ", why, " after ", rep.iterations,
+                          " Newton iterations");
+    q_ = x;
+    v_.setZero();
+    finish_step();
+    return rep;
+  }
+
+private:
+  void check_options() const {
+    if (!(options_.dt > 0.0) || !std::isfinite(options_.dt))
+      raise<input_error>("ImplicitEuler: dt must be > 0 (got ", options_.dt, ")");
+    if (options_.mass_damping < 0.0 || options_.stiffness_damping < 0.0)
+      raise<input_error>("ImplicitEuler: Rayleigh damping coefficients must be >= 0");
+    if (!options_.gravity.allFinite()) raise<input_error>("ImplicitEuler: gravity is not finite");
+    if (options_.max_newton_iterations < 1)
+      raise<input_error>("ImplicitEuler: max_newton_iterations must be >= 1");
+    if (options_.ground && !(options_.ground->normal.norm() > 0.0))
+      raise<input_error>("ImplicitEuler: ground normal is zero");
+  }
+  void check_vertex(int v) const {
+    if (v < 0 || v >= model_->layout().vertices)
+      raise<input_error>("ImplicitEuler: vertex ", v, " out of range");
+  }
+  void check_angle(int e) const {
+    if (e < 0 || e >= model_->layout().angles)
+      raise<input_error>("ImplicitEuler: rod edge ", e, " out of range (", model_->layout().angles,
+                         " angle DOFs)");
+  }
+  void fix(int d, std::function<double(double)> script) {
+    if (!fixed_[static_cast<std::size_t>(d)]) pattern_dirty_ = true;
+    fixed_[static_cast<std::size_t>(d)] = 1;
+    scripts_[static_cast<std::size_t>(d)] = std::move(script);
+  }
+  void apply_scripts(Eigen::VectorXd& x, double t) const {
+    for (std::size_t d = 0; d < fixed_.size(); ++d)
+      if (fixed_[d] && scripts_[d]) x[static_cast<Eigen::Index>(d)] = scripts_[d](t);
+  }
+
+  Eigen::VectorXd external_force_vector() const {
+    Eigen::VectorXd f = external_;
+    const auto& m = model_->mass();
+    for (int v = 0; v < model_->layout().vertices; ++v)
+      for (int c = 0; c < 3; ++c)
+        f[3 * v + c] += m[3 * v + c] * options_.gravity[c];
+    return f;
+  }
+
+  /// Penalty ground energy (and its gradient / Hessian slots when asked).
+  double contact_energy(const Eigen::VectorXd& x, Eigen::VectorXd* grad, double* values) const {
+    if (!options_.ground || options_.ground->response != GroundPlane::Response::penalty) return 0.0;
+    const GroundPlane& g = *options_.ground;
+    const Vec3 n = g.normal.normalized();
+    const double off = g.offset / g.normal.norm();
+    double e = 0.0;
+    const auto& m = model_->mass();
+    for (int v = 0; v < model_->layout().vertices; ++v) {
+      const double d = n.dot(x.segment<3>(3 * v)) - off;
+      if (d >= 0.0) continue;
+      const double k = g.stiffness * m[3 * v];
+      e += 0.5 * k * d * d;
+      if (grad) grad->segment<3>(3 * v) += k * d * n;
+      if (values)
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b <= a; ++b) {
+            const int s = assembler_.vertex_block(v, a, b);
+            if (s >= 0) values[s] += k * n[a] * n[b];
+          }
+    }
+    return e;
+  }
+
+  void prepare_pattern() {
+    if (!pattern_dirty_ && assembler_.built()) return;
+    auto scope = timer_.scope("pattern + symbolic");
+    const int n = model_->layout().size();
+    std::vector<int> free_index(static_cast<std::size_t>(n), -1);
+    free_.clear();
+    for (int d = 0; d < n; ++d)
+      if (!fixed_[static_cast<std::size_t>(d)]) {
+        free_index[static_cast<std::size_t>(d)] = static_cast<int>(free_.size());
+        free_.push_back(d);
+      }
+    assembler_.build(*model_, free_index, static_cast<int>(free_.size()));
+    kn_ = assembler_.matrix();
+    if (!free_.empty()) solver_.analyze(assembler_.matrix());
+    pattern_dirty_ = false;
+  }
+
+  void advance(double h, int depth, StepReport& rep) {
+    std::string why;
+    if (try_step(h, rep, why)) return;
+    if (!options_.adaptive_step_halving || depth >= options_.max_halvings)
+      raise<step_error>("ImplicitEuler: step at t = ", t_, " with dt = ", h, " failed: ", why,
+                        options_.adaptive_step_halving ? " (after step halving)" : "",
+                        "; state kept at t = ", t_);
+    advance(0.5 * h, depth + 1, rep);
+    advance(0.5 * h, depth + 1, rep);
+  }
+
+  bool try_step(double h, StepReport& rep, std::string& why) {
+    prepare_pattern();
+    Eigen::VectorXd x = q_;
+    apply_scripts(x, t_ + h);
+    if (options_.stiffness_damping > 0.0 && !free_.empty()) {
+      // K_n: projected elastic Hessian at the start of the step (Rayleigh stiffness damping)
+      auto scope = timer_.scope("assemble");
+      std::fill(kn_.valuePtr(), kn_.valuePtr() + kn_.nonZeros(), 0.0);
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(q_.size());
+      typename detail::Assembler<Model>::Failure f;
+      assembler_.assemble(*model_, q_, EvalRequest{EvalOrder::hessian, HessianProjection::clamp}, g,
+                          kn_.valuePtr(), f);
+      if (!f.ok) {
+        why = "start state not admissible";
+        return false;
+      }
+    }
+    NewtonReport nr;
+    const bool ok = newton(h, x, q_, v_, options_.max_newton_iterations, nr, why);
+    accumulate(rep.newton, nr);
+    if (!ok) return false;
+    Eigen::VectorXd v = (x - q_) / h;
+    if (options_.ground && options_.ground->response == GroundPlane::Response::projection)
+      project_contacts(x, v);
+    q_ = x;
+    v_ = v;
+    t_ += h;
+    ++rep.substeps;
+    finish_step();
+    return true;
+  }
+
+  void finish_step() {
+    auto scope = timer_.scope("frames + hooks");
+    model_->end_step(q_);
+  }
+
+  void project_contacts(Eigen::VectorXd& x, Eigen::VectorXd& v) const {
+    const GroundPlane& g = *options_.ground;
+    const Vec3 n = g.normal.normalized();
+    const double off = g.offset / g.normal.norm();
+    for (int i = 0; i < model_->layout().vertices; ++i) {
+      if (fixed_[static_cast<std::size_t>(3 * i)]) continue;
+      const double d = n.dot(x.segment<3>(3 * i)) - off;
+      if (d >= 0.0) continue;
+      x.segment<3>(3 * i) -= d * n;
+      const double vn = n.dot(v.segment<3>(3 * i));
+      if (vn < 0.0) {
+        Vec3 vt = v.segment<3>(3 * i) - vn * n;
+        const double st = vt.norm();
+        if (st > 0.0) vt *= std::max(0.0, 1.0 - g.friction * (-vn) / st);
+        v.segment<3>(3 * i) = vt;
+      }
+    }
+  }
+
+  static void accumulate(NewtonReport& a, const NewtonReport& b) {
+    a.iterations += b.iterations;
+    a.converged = b.converged;
+    a.residuals.insert(a.residuals.end(), b.residuals.begin(), b.residuals.end());
+    a.step_norms.insert(a.step_norms.end(), b.step_norms.begin(), b.step_norms.end());
+    a.line_search_backtracks += b.line_search_backtracks;
+    a.linear_iterations += b.linear_iterations;
+    a.regularisations += b.regularisations;
+    a.assembly_seconds += b.assembly_seconds;
+    a.linear_seconds += b.linear_seconds;
+    a.seconds += b.seconds;
+  }
+
+  /// Incremental potential at x (h > 0) or the static potential (h == 0); optionally its free
+  /// gradient and Hessian (into the assembler's matrix). False when a stencil is inadmissible.
+  bool potential(double h, const Eigen::VectorXd& x, const Eigen::VectorXd& xn, const Eigen::VectorXd& vn,
+                 const Eigen::VectorXd& fext, HessianProjection projection, bool derivatives, double& phi,
+                 Eigen::VectorXd* rf, NewtonReport& rep) {
+    typename detail::Assembler<Model>::Failure f;
+    const double t0 = now();
+    Matrix& A = assembler_.matrix();
+    double e = 0.0;
+    Eigen::VectorXd g;
+    if (derivatives) {
+      std::fill(A.valuePtr(), A.valuePtr() + A.nonZeros(), 0.0);
+      g = Eigen::VectorXd::Zero(x.size());
+      e = assembler_.assemble(*model_, x, EvalRequest{EvalOrder::hessian, projection}, g, A.valuePtr(), f);
+      if (f.ok) e += contact_energy(x, &g, A.valuePtr());
+    } else {
+      e = assembler_.energy(*model_, x, f);
+      if (f.ok) e += contact_energy(x, nullptr, nullptr);
+    }
+    rep.assembly_seconds += now() - t0;
+    if (!f.ok || !std::isfinite(e)) return false;
+    phi = e;
+    const auto& m = model_->mass();
+    const bool dyn = h > 0.0;
+    const double alpha = options_.mass_damping, beta = options_.stiffness_damping;
+    Eigen::VectorXd dxf;
+    if (dyn && beta > 0.0) {
+      dxf.resize(static_cast<Eigen::Index>(free_.size()));
+      for (std::size_t i = 0; i < free_.size(); ++i)
+        dxf[static_cast<Eigen::Index>(i)] = x[free_[i]] - xn[free_[i]];
+    }
+    for (std::size_t i = 0; i < free_.size(); ++i) {
+      const int d = free_[i];
+      phi -= fext[d] * x[d];
+      if (dyn) {
+        const double dx = x[d] - xn[d], r = dx - h * vn[d];
+        phi += 0.5 * m[d] * (r * r / (h * h) + alpha * dx * dx / h);
+      }
+    }
+    Eigen::VectorXd kdx;
+    if (dyn && beta > 0.0) {
+      kdx = kn_.selfadjointView<Eigen::Lower>() * dxf;
+      phi += 0.5 * beta / h * dxf.dot(kdx);
+    }
+    if (!std::isfinite(phi)) return false;
+    if (!derivatives) return true;
+    rf->resize(static_cast<Eigen::Index>(free_.size()));
+    double* vals = A.valuePtr();
+    for (std::size_t i = 0; i < free_.size(); ++i) {
+      const int d = free_[i];
+      double r = g[d] - fext[d];
+      if (dyn) {
+        const double dx = x[d] - xn[d];
+        r += m[d] * ((dx - h * vn[d]) / (h * h) + alpha * dx / h);
+        vals[assembler_.diagonal(static_cast<int>(i))] += m[d] * (1.0 / (h * h) + alpha / h);
+      }
+      (*rf)[static_cast<Eigen::Index>(i)] = r;
+    }
+    if (dyn && beta > 0.0) {
+      *rf += (beta / h) * kdx;
+      const double* kv = kn_.valuePtr();
+      for (Eigen::Index s = 0; s < A.nonZeros(); ++s)
+        vals[s] += (beta / h) * kv[s];
+    }
+    return rf->allFinite();
+  }
+
+  bool newton(double h, Eigen::VectorXd& x, const Eigen::VectorXd& xn, const Eigen::VectorXd& vn,
+              int max_iterations, NewtonReport& rep, std::string& why) {
+    const double t_start = now();
+    auto total = timer_.scope("newton");
+    const Eigen::VectorXd fext = external_force_vector();
+    if (free_.empty()) {
+      double phi = 0.0;
+      rep.converged = potential(h, x, xn, vn, fext, options_.projection, false, phi, nullptr, rep);
+      if (!rep.converged) why = "a stencil is not admissible at the scripted configuration";
+      return rep.converged;
+    }
+    const int nf = static_cast<int>(free_.size());
+    Eigen::VectorXd r(nf), p = Eigen::VectorXd::Zero(nf), xt;
+    Matrix& A = assembler_.matrix();
+    for (int it = 0; it < max_iterations; ++it) {
+      double phi = 0.0;
+      HessianProjection proj = options_.projection;
+      if (!potential(h, x, xn, vn, fext, proj, true, phi, &r, rep)) {
+        why = it == 0 ? "the start configuration is not admissible (inverted or degenerate element, NaN)"
+                      : "NaN or inadmissible stencil during Newton";
+        return false;
+      }
+      rep.residuals.push_back(r.norm());
+      // solve A p = -r; on a non-PD matrix project (if not yet) then shift the diagonal
+      double shift = 0.0;
+      bool solved = false;
+      for (int attempt = 0; attempt < 12 && !solved; ++attempt) {
+        const double t0 = now();
+        bool fac;
+        {
+          auto s = timer_.scope("factorize");
+          fac = solver_.factorize(A);
+        }
+        if (fac) {
+          auto s = timer_.scope("solve");
+          if (!solver_.direct()) p.setZero();
+          solved = solver_.solve(-r, p) && r.dot(p) < 0.0;
+          rep.linear_iterations += solver_.iterations();
+        }
+        rep.linear_seconds += now() - t0;
+        if (solved) break;
+        ++rep.regularisations;
+        if (proj == HessianProjection::none) {
+          proj = HessianProjection::clamp;
+          if (!potential(h, x, xn, vn, fext, proj, true, phi, &r, rep)) {
+            why = "NaN or inadmissible stencil during Newton";
+            return false;
+          }
+          continue;
+        }
+        double dmax = 0.0;
+        for (int i = 0; i < nf; ++i)
+          dmax = std::max(dmax, std::abs(A.valuePtr()[assembler_.diagonal(i)]));
+        const double add = shift == 0.0 ? 1e-10 * std::max(dmax, 1e-300) : shift * 9.0;
+        for (int i = 0; i < nf; ++i)
+          A.valuePtr()[assembler_.diagonal(i)] += add;
+        shift += add;
+      }
+      if (!solved) {
+        why = "the linear solve failed (matrix not positive definite after regularisation)";
+        return false;
+      }
+      // convergence criterion on the step
+      double step = 0.0;
+      for (int i = 0; i < nf; ++i) {
+        const int d = free_[static_cast<std::size_t>(i)];
+        const double tol = options_.newton_tolerance * (model_->layout().is_angle(d) ? 1.0 : size_);
+        step = std::max(step, std::abs(p[i]) / tol);
+      }
+      rep.step_norms.push_back(step * options_.newton_tolerance);
+      rep.iterations = it + 1;
+      // backtracking line search on Phi
+      auto ls = timer_.scope("line search");
+      const double slope = r.dot(p);
+      double a = 1.0, phit = 0.0;
+      bool accepted = false;
+      for (int k = 0; k < options_.max_line_search; ++k) {
+        xt = x;
+        for (int i = 0; i < nf; ++i)
+          xt[free_[static_cast<std::size_t>(i)]] += a * p[i];
+        if (potential(h, xt, xn, vn, fext, proj, false, phit, nullptr, rep) &&
+            (phit <= phi + options_.armijo * a * slope ||
+             (step <= 1.0 && phit <= phi + 1e-12 * std::abs(phi)))) {
+          accepted = true;
+          break;
+        }
+        a *= 0.5;
+        ++rep.line_search_backtracks;
+      }
+      if (!accepted) {
+        if (step <= 1.0) { // the step is below tolerance: round-off stalls the line search
+          rep.converged = true;
+          rep.seconds = now() - t_start;
+          return true;
+        }
+        why = "the line search found no decrease (non-descent direction or inadmissible region)";
+        return false;
+      }
+      x = xt;
+      if (step <= 1.0) {
+        rep.converged = true;
+        rep.seconds = now() - t_start;
+        return true;
+      }
+    }
+    why = "Newton did not converge within the allowed iterations";
+    rep.seconds = now() - t_start;
+    return false;
+  }
+
+  static double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
+
+  Model* model_;
+  IntegratorOptions options_;
+  Eigen::VectorXd q_, v_, external_;
+  double t_ = 0.0;
+  double size_ = 1.0;
+  std::vector<char> fixed_;
+  std::vector<std::function<double(double)>> scripts_;
+  std::vector<int> free_;
+  bool pattern_dirty_ = true;
+  detail::Assembler<Model> assembler_;
+  Matrix kn_;
+  SymmetricSolver solver_;
+  StageTimer timer_;
+};
+
+} // namespace anydim
