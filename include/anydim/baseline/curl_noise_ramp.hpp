@@ -41,14 +41,6 @@ constexpr int levi_civita(std::array<int, D> t) {
     }
   return sign;
 }
-/// {N, ..., N} (g++ 12 cannot instantiate UniformStencil's lambda argument inside a class template).
-template <int D>
-constexpr IVec<D> uniform_degrees(int N) {
-  IVec<D> d{};
-  for (auto& v : d)
-    v = N;
-  return d;
-}
 /// eps(a, b, S_p): the coefficient of d_b psi_p in u_a.
 template <int D>
 constexpr int curl_sign(int a, int b, int p) {
@@ -132,7 +124,7 @@ template <int D, int N = 3>
 requires GridDimension<D> &&(N >= 1) class SampledPotential {
 public:
   static constexpr int dimension = D;
-  using Stencil = TensorStencil<D, detail::uniform_degrees<D>(N)>; // = UniformStencil<D, N>
+  using Stencil = UniformStencil<D, N>;
   explicit SampledPotential(const PotentialField<D>& psi) : psi_(&psi) {}
   [[nodiscard]] PotentialJet<D> potential(const Vec<D>& x) const {
     PotentialJet<D> j;

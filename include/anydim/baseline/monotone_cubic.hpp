@@ -91,6 +91,12 @@ struct FritschCarlsonSlopes {
     if (am <= aa && am <= ab) return mid;
     return aa <= ab ? a : b;
   }
+  /// Value-only version without branches (the limiter's branch is data dependent and unpredictable).
+  static HermiteDual<0> node(const HermiteDual<0>& l, const HermiteDual<0>& c, const HermiteDual<0>& r) {
+    const double dl = c.v - l.v, dr = r.v - c.v, mid = 0.5 * (dl + dr);
+    const double m = std::min(std::abs(mid), 3.0 * std::min(std::abs(dl), std::abs(dr)));
+    return HermiteDual<0>{dl * dr > 0.0 ? std::copysign(m, mid) : 0.0, {}};
+  }
   template <class T>
   static std::pair<T, T> slopes(const T& fm, const T& f0, const T& f1, const T& f2) {
     return {node(fm, f0, f1), node(f0, f1, f2)};
@@ -102,10 +108,10 @@ struct FritschCarlsonSlopes {
 template <int D, class Slopes>
 struct TensorHermite {
   struct Axis {
-    std::array<int, 4> idx{}; // sample indices base-1 .. base+2
-    std::array<bool, 4> has{};
-    double t = 0.0;
-    bool clamped = false;
+    std::array<int, 4> idx{}; // sample indices base-1 .. base+2, clamped into the stored range
+    bool lo_missing = false, hi_missing = false, single = false;
+    std::array<double, 4> w{};  // Hermite weights h00, h10, h01, h11 at t (shared by every line)
+    std::array<double, 4> dw{}; // their t-derivatives / h (0 along a clamped axis)
   };
 
   template <bool Gradient>
@@ -118,14 +124,22 @@ struct TensorHermite {
       const int lo = -f.ghost(), hi = f.extent(a) + f.ghost() - 1;
       Axis& A = ax[a];
       double c = xi;
-      if (!(c >= lo)) c = lo, A.clamped = true; // also catches NaN: constant, never reads outside
-      if (c > hi) c = hi, A.clamped = true;
+      bool clamped = false;
+      if (!(c >= lo)) c = lo, clamped = true; // also catches NaN: constant, never reads outside
+      if (c > hi) c = hi, clamped = true;
       int base = static_cast<int>(std::floor(c));
       base = std::clamp(base, lo, std::max(lo, hi - 1));
-      A.t = hi > lo ? c - base : 0.0;
-      for (int m = 0; m < 4; ++m) {
-        A.idx[m] = base - 1 + m;
-        A.has[m] = A.idx[m] >= lo && A.idx[m] <= hi;
+      const double t = hi > lo ? c - base : 0.0;
+      for (int m = 0; m < 4; ++m)
+        A.idx[m] = std::clamp(base - 1 + m, lo, hi);
+      A.lo_missing = base - 1 < lo;
+      A.hi_missing = base + 2 > hi;
+      A.single = hi == lo;
+      const double t2 = t * t, t3 = t2 * t;
+      A.w = {2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + t, -2 * t3 + 3 * t2, t3 - t2};
+      if (!clamped) {
+        const double ih = 1.0 / lat.h(), d00 = (6 * t2 - 6 * t) * ih;
+        A.dw = {d00, (3 * t2 - 4 * t + 1) * ih, -d00, (3 * t2 - 2 * t) * ih};
       }
     }
     std::array<std::int64_t, D> st{};
@@ -133,7 +147,7 @@ struct TensorHermite {
       st[a] = f.stride(a);
     IVec<D> zero{};
     const double* p = f.data() + f.offset(zero);
-    const auto r = contract<D - 1, G>(p, st, ax, lat.h());
+    const auto r = contract<D - 1, G>(p, st, ax);
     StencilResult<D> out;
     out.value = r.v;
     if constexpr (Gradient)
@@ -145,29 +159,25 @@ struct TensorHermite {
 private:
   template <int a, int G>
   static HermiteDual<G> contract(const double* p, const std::array<std::int64_t, D>& st,
-                                 const std::array<Axis, D>& ax, double h) {
-    if constexpr (a < 0) {
-      return HermiteDual<G>{*p, {}};
-    } else {
-      const Axis& A = ax[a];
-      std::array<HermiteDual<G>, 4> f{};
+                                 const std::array<Axis, D>& ax) {
+    const Axis& A = ax[a];
+    std::array<HermiteDual<G>, 4> f{};
+    if constexpr (a == 0) {
       for (int m = 0; m < 4; ++m)
-        if (A.has[m]) f[m] = contract<a - 1, G>(p + A.idx[m] * st[a], st, ax, h);
-      if (!A.has[2]) f[2] = f[1];              // a single sample along this axis: constant
-      if (!A.has[0]) f[0] = 2.0 * f[1] - f[2]; // linear extrapolation at the low end
-      if (!A.has[3]) f[3] = 2.0 * f[2] - f[1]; // ... and at the high end
-      const auto [m0, m1] = Slopes::slopes(f[0], f[1], f[2], f[3]);
-      const double t = A.t, t2 = t * t, t3 = t2 * t;
-      const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
-      HermiteDual<G> r = h00 * f[1] + h10 * m0 + h01 * f[2] + h11 * m1;
-      if constexpr (G > 0) {
-        if (!A.clamped) {
-          const double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d01 = -d00, d11 = 3 * t2 - 2 * t;
-          r.g[a] = (d00 * f[1].v + d10 * m0.v + d01 * f[2].v + d11 * m1.v) / h;
-        }
-      }
-      return r;
+        f[m].v = p[A.idx[m] * st[0]];
+    } else {
+      f[1] = contract<a - 1, G>(p + A.idx[1] * st[a], st, ax);
+      f[2] = A.single ? f[1] : contract<a - 1, G>(p + A.idx[2] * st[a], st, ax);
+      if (!A.lo_missing) f[0] = contract<a - 1, G>(p + A.idx[0] * st[a], st, ax);
+      if (!A.hi_missing) f[3] = contract<a - 1, G>(p + A.idx[3] * st[a], st, ax);
     }
+    if (A.single) f[2] = f[1];                  // a single sample along this axis: constant
+    if (A.lo_missing) f[0] = 2.0 * f[1] - f[2]; // linear extrapolation at the low end
+    if (A.hi_missing) f[3] = 2.0 * f[2] - f[1]; // ... and at the high end
+    const auto [m0, m1] = Slopes::slopes(f[0], f[1], f[2], f[3]);
+    HermiteDual<G> r = A.w[0] * f[1] + A.w[1] * m0 + A.w[2] * f[2] + A.w[3] * m1;
+    if constexpr (G > 0) r.g[a] = A.dw[0] * f[1].v + A.dw[1] * m0.v + A.dw[2] * f[2].v + A.dw[3] * m1.v;
+    return r;
   }
 };
 

@@ -218,12 +218,18 @@ private:
   }
 };
 
-/// The same degree N on every axis.
-template <int D, int N>
-using UniformStencil = TensorStencil<D, [] {
+/// {N, ..., N}: the degrees of a uniform stencil.
+template <int D>
+constexpr IVec<D> uniform_degrees(int N) {
   IVec<D> d{};
-  d.fill(N);
+  for (auto& v : d)
+    v = N;
   return d;
-}()>;
+}
+
+/// The same degree N on every axis. (A named constexpr function, not a lambda, as the template
+/// argument: g++ 12 cannot use an alias whose argument is a lambda inside another class template.)
+template <int D, int N>
+using UniformStencil = TensorStencil<D, uniform_degrees<D>(N)>;
 
 } // namespace anydim
