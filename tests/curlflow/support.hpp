@@ -1,5 +1,6 @@
 #pragma once
 // Shared helpers of the Curl-Flow tests: random potentials / face fields, dimension and degree tags.
+#include <anydim/baseline/mac_multilinear.hpp>
 #include <anydim/curlflow.hpp>
 
 #include <doctest/doctest.h>
@@ -77,5 +78,49 @@ ExteriorBoundary<D> mixed_boundary() {
   auto bc = ExteriorBoundary<D>::channel(0);
   bc.set(1, 1, WallType::open);
   return bc;
+}
+} // namespace cftest
+
+namespace cftest {
+/// psi from face velocities: sweep (+ boundary fix and gauge in 3D) with a tight gauge tolerance.
+template <int D>
+PotentialField<D> reconstruct(const FaceField<D>& u, const ExteriorBoundary<D>& bc, double gauge_tol = 1e-11,
+                              int ghost = 0) {
+  PotentialOptions<D> opt;
+  opt.boundary = bc;
+  opt.divergence_tolerance = 1e-9;
+  opt.gauge.tolerance = gauge_tol;
+  opt.ghost = ghost;
+  PotentialSolver<D> s(u.lattice(), opt);
+  return s.solve(u);
+}
+
+/// Random points in the box: a third uniform, a third within one cell of a wall, a third on
+/// walls / edges / corners exactly.
+template <int D>
+std::vector<Vec<D>> test_points(const Lattice<D>& lat, int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::vector<Vec<D>> out;
+  out.reserve(static_cast<std::size_t>(count));
+  const Vec<D> lo = lat.origin(), hi = lat.upper();
+  for (int k = 0; k < count; ++k) {
+    Vec<D> x;
+    for (int a = 0; a < D; ++a)
+      x[a] = lo[a] + U(rng) * (hi[a] - lo[a]);
+    const int kind = k % 3;
+    if (kind >= 1) {
+      // Snap 1..D coordinates near / onto a wall.
+      const int m = 1 + static_cast<int>(U(rng) * D) % D;
+      for (int q = 0; q < m; ++q) {
+        const int a = static_cast<int>(U(rng) * D) % D;
+        const bool high = U(rng) < 0.5;
+        const double off = kind == 1 ? U(rng) * lat.h() : 0.0;
+        x[a] = high ? hi[a] - off : lo[a] + off;
+      }
+    }
+    out.push_back(x);
+  }
+  return out;
 }
 } // namespace cftest

@@ -27,8 +27,8 @@ TEST_CASE("gauge: closed box -- psi_tan = 0 on walls, interior div psi at solver
   auto swept = sweep_potential(u, SweepOptions<3>{bc, 1e-12});
   (void)boundary_fix(swept, bc);
   Eigen::VectorXd d0, d1;
-  detail::potential_divergence_rows(swept, d0);
-  detail::potential_divergence_rows(psi, d1);
+  detail::cf::potential_divergence_rows(swept, d0);
+  detail::cf::potential_divergence_rows(psi, d1);
   CHECK(d1.norm() <= 1e-10 * d0.norm());
   CHECK(d1.cwiseAbs().maxCoeff() <= 1e-10 * std::sqrt(double(d0.size())) * d0.cwiseAbs().maxCoeff());
   CHECK(max_interior_potential_divergence(psi) == doctest::Approx(d1.cwiseAbs().maxCoeff()));

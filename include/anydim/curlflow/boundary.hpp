@@ -73,7 +73,7 @@ struct ExteriorBoundary {
   bool operator==(const ExteriorBoundary&) const = default;
 };
 
-namespace detail {
+namespace detail::cf {
 template <int D>
 std::string index_string(const IVec<D>& i) {
   std::string s = "(";
@@ -85,7 +85,7 @@ inline const char* axis_name(int a) {
   static const char* n[] = {"x", "y", "z"};
   return a >= 0 && a < 3 ? n[a] : "?";
 }
-} // namespace detail
+} // namespace detail::cf
 
 /// What validate_face_velocity() found: the flux scale and the worst discrete divergence.
 template <int D>
@@ -114,8 +114,8 @@ FaceVelocityCheck<D> validate_face_velocity(const FaceField<D, T>& u, const Exte
     ua.for_each([&](const IVec<D>& i) {
       const double v = static_cast<double>(ua(i));
       if (!std::isfinite(v))
-        raise<input_error>("face velocity u_", detail::axis_name(a), " at face ", detail::index_string<D>(i),
-                           " is not finite (", v, ")");
+        raise<input_error>("face velocity u_", detail::cf::axis_name(a), " at face ",
+                           detail::cf::index_string<D>(i), " is not finite (", v, ")");
       r.max_speed = std::max(r.max_speed, std::abs(v));
     });
   }
@@ -133,8 +133,8 @@ FaceVelocityCheck<D> validate_face_velocity(const FaceField<D, T>& u, const Exte
         if (bc.closed(a, side)) {
           r.max_closed_wall_speed = std::max(r.max_closed_wall_speed, std::abs(v));
           if (std::abs(v) > wall_tolerance * r.max_speed)
-            raise<input_error>("closed wall ", side == 0 ? "low " : "high ", detail::axis_name(a),
-                               " has normal velocity ", v, " at face ", detail::index_string<D>(i),
+            raise<input_error>("closed wall ", side == 0 ? "low " : "high ", detail::cf::axis_name(a),
+                               " has normal velocity ", v, " at face ", detail::cf::index_string<D>(i),
                                " (tolerance ", wall_tolerance * r.max_speed,
                                "); declare the wall inflow/open or zero the flux");
         }
@@ -159,7 +159,7 @@ FaceVelocityCheck<D> validate_face_velocity(const FaceField<D, T>& u, const Exte
       why = detail::concat("; the net flux through the box walls is ", r.net_flux,
                            " (a divergence-free field needs zero net flux: balance inflow and outflow)");
     raise<input_error>("face velocity is not discretely divergence free: |div u| = ", r.max_divergence,
-                       " at cell ", detail::index_string<D>(r.worst_cell), " exceeds ", threshold,
+                       " at cell ", detail::cf::index_string<D>(r.worst_cell), " exceeds ", threshold,
                        " (tolerance ", divergence_tolerance, " x max|u|/h)", why,
                        "; project it first (project_first)");
   }

@@ -29,7 +29,7 @@
 
 namespace anydim {
 
-namespace detail {
+namespace detail::cf {
 /// Calls f(index) for every index of the box [0, extent) that lies on its boundary.
 template <int D, class F>
 void for_each_boundary_index(const IVec<D>& extent, F&& f) {
@@ -120,13 +120,13 @@ void add_gradient(PotentialField<3, T>& psi, const DenseVector<T>& phi) {
       },
       1);
 }
-} // namespace detail
+} // namespace detail::cf
 
 /// Largest |div psi| over interior nodes (the Coulomb-gauge residual, eq. 12.7), 3D.
 template <class T>
 double max_interior_potential_divergence(const PotentialField<3, T>& psi) {
   DenseVector<T> d;
-  detail::potential_divergence_rows(psi, d);
+  detail::cf::potential_divergence_rows(psi, d);
   return d.size() ? static_cast<double>(d.cwiseAbs().maxCoeff()) : 0.0;
 }
 
@@ -243,7 +243,7 @@ DenseVector<T> boundary_fix(PotentialField<3, T>& psi, const ExteriorBoundary<3>
       if (i[a] > 0) {
         IVec<3> j = i;
         j[a] -= 1;
-        if (!detail::on_box_boundary<3>(j, ne)) psi[a](j) += (phi[o] - phi[off(j)]) * ih;
+        if (!detail::cf::on_box_boundary<3>(j, ne)) psi[a](j) += (phi[o] - phi[off(j)]) * ih;
       }
     }
   }
@@ -266,10 +266,10 @@ public:
   /// psi <- psi + grad phi with div grad phi = -div psi at interior nodes; phi warm-starts from the
   /// previous call unless warm_start is false.
   SolveReport correct(PotentialField<3, T>& psi, bool warm_start = true) {
-    detail::potential_divergence_rows(psi, rhs_);
+    detail::cf::potential_divergence_rows(psi, rhs_);
     if (!warm_start) phi_.setZero(0);
     report_ = solver_->solve(rhs_, phi_);
-    detail::add_gradient(psi, phi_);
+    detail::cf::add_gradient(psi, phi_);
     return report_;
   }
   [[nodiscard]] const Vector& phi() const { return phi_; }
@@ -351,7 +351,7 @@ public:
     }
     {
       auto s = timer_.scope("sweep");
-      detail::sweep_into(*src, psi_);
+      detail::cf::sweep_into(*src, psi_);
     }
     if constexpr (D == 3) {
       {

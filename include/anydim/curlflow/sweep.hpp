@@ -41,7 +41,7 @@ struct SweepOptions {
   int ghost = 0;
 };
 
-namespace detail {
+namespace detail::cf {
 /// Views of a Form's components, indexed by orientation-set bitmask.
 template <int D, int K, class T, class Ptr>
 auto cochain_views(Ptr& form) {
@@ -77,7 +77,7 @@ void sweep_into(const FaceField<D, T>& u, PotentialField<D, T>& psi) {
     poincare_sweep<3, 2, T>(f, c, p);
   }
 }
-} // namespace detail
+} // namespace detail::cf
 
 /// The potential of discretely divergence-free face velocities by parallel sweeping, with
 /// discrete_curl(psi) = u. Throws input_error for non-finite input, flux through a closed wall, or
@@ -89,10 +89,10 @@ PotentialField<D, T> sweep_potential(const FaceField<D, T>& u, const SweepOption
     FaceField<D, T> v = u;
     project_divergence_free(v, options.boundary, options.projection);
     validate_face_velocity(v, options.boundary, -1.0, options.wall_tolerance);
-    detail::sweep_into(v, psi);
+    detail::cf::sweep_into(v, psi);
   } else {
     validate_face_velocity(u, options.boundary, options.divergence_tolerance, options.wall_tolerance);
-    detail::sweep_into(u, psi);
+    detail::cf::sweep_into(u, psi);
   }
   return psi;
 }

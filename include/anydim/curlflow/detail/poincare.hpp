@@ -19,7 +19,7 @@
 #include <bit>
 #include <cstdint>
 
-namespace anydim::detail {
+namespace anydim::detail::cf {
 
 /// A strided view of one cochain component on (up to) 3 axes; unused axes have extent 1.
 template <class T>
@@ -123,4 +123,4 @@ void poincare_sweep(const std::array<CochainView<const T>, 8>& f, const std::arr
   integrate_lines<DV, K, T>(f, c, p);
 }
 
-} // namespace anydim::detail
+} // namespace anydim::detail::cf
