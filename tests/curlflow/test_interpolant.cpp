@@ -43,7 +43,12 @@ TEST_CASE_TEMPLATE("CurlFlow: normal velocity on closed walls is zero with rampi
     on.boundary = on_all.boundary = off.boundary = bc;
     on_all.ramp_open_walls = true;
     off.ramp_closed_walls = false;
+    // Quadratic ghosts: the wall is then not exact by itself (odd reflection would make it so).
+    on.extrapolation = on_all.extrapolation = off.extrapolation = Extrapolation::quadratic;
     const CurlFlow<D, N> ramped(psi, on), ramped_all(psi, on_all), plain(psi, off);
+    CurlFlowOptions<D> refl;
+    refl.boundary = bc;
+    const CurlFlow<D, N> reflected(psi, refl); // the default rule, ramped
     const double umax = u.max_abs();
     double worst = 0, worst_plain = 0;
     int tested = 0;
@@ -53,15 +58,16 @@ TEST_CASE_TEMPLATE("CurlFlow: normal velocity on closed walls is zero with rampi
         for (int side = 0; side < 2; ++side) {
           if (!bc.closed(a, side) || x[a] != (side == 0 ? lat.origin()[a] : lat.upper()[a])) continue;
           ++tested;
-          worst = std::max({worst, std::abs(ramped.velocity(x)[a]), std::abs(ramped_all.velocity(x)[a])});
+          worst = std::max({worst, std::abs(ramped.velocity(x)[a]), std::abs(ramped_all.velocity(x)[a]),
+                            std::abs(reflected.velocity(x)[a])});
           worst_plain = std::max(worst_plain, std::abs(plain.velocity(x)[a]));
         }
     CHECK(tested > 500);
     // On a low wall the corrected potential equals the target bit for bit; on a high wall the grid
     // coordinate of x is n up to a few ulps of n, so the residue is O(n eps) relative.
     CHECK(worst <= 1e-12 * umax);
-    // Without the ramp only N = 1 (interpolating at the wall) is exact; quadratic extrapolation
-    // with N >= 2 leaves an O(1) normal velocity on random data.
+    // Without the ramp, quadratic ghosts with N >= 2 leave an O(1) normal velocity on random data
+    // (N = 1 interpolates at the wall and is exact anyway).
     if (N >= 2) CHECK(worst_plain >= 1e-3 * umax);
   }
 }

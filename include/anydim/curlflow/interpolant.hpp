@@ -35,8 +35,9 @@
 // the discrete flux (0 on closed walls) at every wall point. A query farther than d0 from every
 // ramped wall does no ramp work.
 //
-// Samples beyond the walls come from ghost layers (curlflow/extrapolate.hpp, quadratic by
-// default). Queries outside the box are evaluated at the nearest box point (clamped).
+// Samples beyond the walls come from ghost layers (curlflow/extrapolate.hpp: odd reflection through
+// the wall sample by default, which keeps the wall value exact). Queries outside the box are evaluated at the
+// nearest box point (clamped).
 #include <anydim/baseline/ramp.hpp>
 #include <anydim/core/velocity_field.hpp>
 #include <anydim/curlflow/boundary.hpp>
@@ -60,7 +61,7 @@ struct CurlFlowOptions {
   bool ramp_closed_walls = true; ///< exact no-penetration on closed walls (eq. 11.8, 12.12)
   bool ramp_open_walls = false;  ///< also ramp inflow / open walls to the linearly interpolated target
   double influence_radius = 0.0; ///< d0; 0 means one cell width h (the thesis's choice)
-  Extrapolation extrapolation = Extrapolation::quadratic;
+  Extrapolation extrapolation = Extrapolation::odd_reflection;
 };
 
 template <int D, int N, RampFunction Ramp = DefaultRamp<D>>
