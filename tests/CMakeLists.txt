@@ -19,6 +19,13 @@ foreach(_m ${_entries})
   endif()
 endforeach()
 
+# Static checks below (concept static_asserts, must-not-compile cases, header self-containment,
+# concepts_doc examples, packaging) do not change under sanitizers: the ASan build switches them off.
+option(ANYDIM_STATIC_CHECKS "Build the compile-time, header, documentation and packaging checks" ON)
+if(NOT ANYDIM_STATIC_CHECKS)
+  return()
+endif()
+
 # ---- compile-time tests: static_assert concept checks (compiling is passing) ----------------------
 file(GLOB _compile_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/compile/*.cpp)
 add_executable(test_compile ${_compile_srcs})
