@@ -1,7 +1,7 @@
 // Velocity interpolants side by side: cost per query (velocity, and velocity + Jacobian) and error
 // for direct staggered multilinear (MacMultilinear, the baseline of every ratio), monotone cubic
-// (Fritsch-Carlson) and -- once curlflow/interpolant.hpp is committed -- Curl-Flow N = 1, 2, 3; 2D and
-// 3D, several resolutions (error vs time).
+// (Fritsch-Carlson) and Curl-Flow N = 1, 2, 3 (curlflow/, with its closed-wall ramps); 2D and 3D,
+// several resolutions (error vs time).
 //
 // Data (thesis §13.5 style): the MAC field is the discrete curl of an analytic potential sampled on
 // the grid, so it is discretely divergence free and every interpolant sees the SAME data:
@@ -11,6 +11,8 @@
 // ("all": includes the half cell next to the walls where direct interpolants clamp) and over the
 // interior [h, 1 - h]^D. Writes results/bench_interpolants.json and results/bench_interpolants.csv.
 #include <anydim/baseline.hpp>
+#include <anydim/curlflow/gauge.hpp>
+#include <anydim/curlflow/interpolant.hpp>
 #include <anydim/grid.hpp>
 
 #include "harness.hpp"
@@ -117,8 +119,13 @@ void run(const bench::Args& args, bench::Results& res, bench::Table& table, std:
     };
     emit("multilinear", base);
     emit("monotone_cubic", measure<D>(MonotoneCubic<D>(u), pts, h, args.reps));
-    // TODO(curlflow): CurlFlow<D, 1>, <D, 2>, <D, 3> on the same data once curlflow/interpolant.hpp is
-    // committed (PotentialSolver<D>(lat).solve(u) -> CurlFlow<D, N>(psi)).
+    // Curl-Flow on the same data: the potential is recovered from u (sweep; 3D boundary fix + gauge),
+    // so the Curl-Flow rows include that reconstruction's error (tiny: dpsi = u to round-off).
+    PotentialSolver<D> ps(u.lattice());
+    const PotentialField<D> psi = ps.solve(u);
+    emit("curl_flow_N1", measure<D>(CurlFlow<D, 1>(psi), pts, h, args.reps));
+    emit("curl_flow_N2", measure<D>(CurlFlow<D, 2>(psi), pts, h, args.reps));
+    emit("curl_flow_N3", measure<D>(CurlFlow<D, 3>(psi), pts, h, args.reps));
   }
 }
 

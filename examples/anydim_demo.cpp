@@ -11,6 +11,8 @@
 //
 //   ./examples/anydim_demo [--out DIR] [--quick]
 #include <anydim/baseline.hpp>
+#include <anydim/curlflow/gauge.hpp>
+#include <anydim/curlflow/interpolant.hpp>
 #include <anydim/grid.hpp>
 #include <anydim/particles/metrics.hpp>
 #include <anydim/particles/seeding.hpp>
@@ -209,7 +211,7 @@ void scene(const bench::Args& args, bench::Results& res, bench::Table& table) {
   s.per_axis = D == 2 ? (args.quick ? 12 : 30) : (args.quick ? 2 : 4);
   s.dt = 0.25 * sc.lat.h() / sc.umax; // a quarter cell per frame at the top speed
   s.divergence_points = args.quick ? 2000 : 20000;
-  const int interpolants = 2; // TODO(curlflow): 3 once CurlFlow<D, 2> is in (see below)
+  const int interpolants = 3;
   std::optional<Images<D>> img;
   std::optional<Slab> slab;
   if constexpr (D == 2) {
@@ -227,20 +229,23 @@ void scene(const bench::Args& args, bench::Results& res, bench::Table& table) {
   run<D>("multilinear", D == 2 ? "BILINEAR" : "TRILINEAR", MacMultilinear<D>(sc.u), sc, s, res, table, ip,
          sp);
   run<D>("monotone_cubic", "MONOTONE CUBIC", MonotoneCubic<D>(sc.u), sc, s, res, table, ip, sp);
-  // TODO(curlflow): add Curl-Flow N = 2 on the same data once include/anydim/curlflow/interpolant.hpp
-  // is committed:  PotentialSolver<D> ps(sc.lat, {.ghost = CurlFlow<D, 2>::ghost_layers});
-  //                run<D>("curl_flow_N2", "CURL-FLOW N=2", CurlFlow<D, 2>(ps.solve(sc.u)), sc, s, res, ...);
+  // Curl-Flow (quadratic, the thesis's default) on the same data: potential by sweeping (+ boundary fix
+  // and Coulomb gauge in 3D), closed walls ramped exactly.
+  PotentialSolver<D> potential(sc.lat);
+  const CurlFlow<D, 2> curl_flow(potential.solve(sc.u));
+  run<D>("curl_flow_N2", "CURL-FLOW N=2", curl_flow, sc, s, res, table, ip, sp);
   if (img) {
     const auto path = args.file("anydim_demo_2d_particles.png");
     png::write(path, img->strip);
-    std::printf("wrote %s (rows: multilinear, monotone cubic; columns: frames 1, 100, 200, 300)\n",
-                path.string().c_str());
+    std::printf(
+        "wrote %s (rows: multilinear, monotone cubic, Curl-Flow N=2; columns: frames 1, 100, 200, 300)\n",
+        path.string().c_str());
   }
   if (slab) {
     const auto path = args.file("anydim_demo_3d_slab.png");
     png::write(path, slab->image);
-    std::printf("wrote %s (middle z-slab at frame %d; multilinear, monotone cubic)\n", path.string().c_str(),
-                s.frames);
+    std::printf("wrote %s (middle z-slab at frame %d; trilinear, monotone cubic, Curl-Flow N=2)\n",
+                path.string().c_str(), s.frames);
   }
 }
 
