@@ -124,24 +124,19 @@ constexpr FacePair face_pair(int p) {
   return {p - K * (K - 1) / 2, K};
 }
 
-template <class T>
-void hash_combine(std::size_t& h, T v) {
-  std::uint64_t x = static_cast<std::uint64_t>(v) + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ull;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebull;
-  x ^= x >> 31;
-  h ^= static_cast<std::size_t>(x);
-}
-
 struct SimplexKeyHash {
+  /// Multiply-accumulate of the vertex ids, then one 64-bit finaliser (murmur3 fmix64).
   template <std::size_t N>
   std::size_t operator()(const std::array<int, N>& a) const {
-    std::size_t h = 0;
+    std::uint64_t h = 0x9e3779b97f4a7c15ull;
     for (int v : a)
-      hash_combine(h, v);
-    return h;
+      h = (h ^ static_cast<std::uint32_t>(v)) * 0x100000001b3ull + 0x632be59bd9b4e019ull;
+    h ^= h >> 33;
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 33;
+    h *= 0xc4ceb9fe1a85ec53ull;
+    h ^= h >> 33;
+    return static_cast<std::size_t>(h);
   }
 };
 
@@ -173,6 +168,60 @@ struct Csr {
     return {data.data() + offsets[static_cast<std::size_t>(r)],
             data.data() + offsets[static_cast<std::size_t>(r) + 1]};
   }
+};
+
+/// Open-addressing hash index from sorted vertex sets to dense ids (linear probing, load <= 1/2).
+template <std::size_t N>
+class SimplexIndex {
+public:
+  /// Id of `key` (sorted), inserting it with id = size() when absent; second = inserted.
+  std::pair<int, bool> find_or_insert(const std::array<int, N>& key) {
+    if (2 * (keys_.size() + 1) > slots_.size()) grow(std::max<std::size_t>(16, 2 * slots_.size()));
+    std::size_t i = SimplexKeyHash{}(key)&mask_;
+    while (true) {
+      const int id = slots_[i];
+      if (id < 0) {
+        slots_[i] = static_cast<int>(keys_.size());
+        keys_.push_back(key);
+        return {slots_[i], true};
+      }
+      if (keys_[static_cast<std::size_t>(id)] == key) return {id, false};
+      i = (i + 1) & mask_;
+    }
+  }
+  [[nodiscard]] int find(const std::array<int, N>& key) const {
+    if (slots_.empty()) return -1;
+    std::size_t i = SimplexKeyHash{}(key)&mask_;
+    while (true) {
+      const int id = slots_[i];
+      if (id < 0) return -1;
+      if (keys_[static_cast<std::size_t>(id)] == key) return id;
+      i = (i + 1) & mask_;
+    }
+  }
+  void reserve(std::size_t n) {
+    keys_.reserve(n);
+    std::size_t cap = 16;
+    while (cap < 2 * n)
+      cap *= 2;
+    if (cap > slots_.size()) grow(cap);
+  }
+  [[nodiscard]] std::size_t size() const { return keys_.size(); }
+
+private:
+  void grow(std::size_t cap) {
+    slots_.assign(cap, -1);
+    mask_ = cap - 1;
+    for (std::size_t id = 0; id < keys_.size(); ++id) {
+      std::size_t i = SimplexKeyHash{}(keys_[id]) & mask_;
+      while (slots_[i] >= 0)
+        i = (i + 1) & mask_;
+      slots_[i] = static_cast<int>(id);
+    }
+  }
+  std::vector<std::array<int, N>> keys_; // sorted vertex set of each id
+  std::vector<int> slots_;
+  std::size_t mask_ = 0;
 };
 
 } // namespace detail
@@ -214,12 +263,42 @@ requires SimplexDimension<K> &&(J >= 0 && J < K) constexpr auto local_faces() {
 template <int K, int J>
 using FaceIds = std::array<int, binomial(K + 1, J + 1)>;
 
+namespace detail {
+/// For the J-faces of a K-simplex (local_faces<K, J>), the positions among the K-simplex's I-faces
+/// (local_faces<K, I>) of each I-face of the J-face (local_faces<J, I> applied to the J-face's
+/// vertices): a freshly created face inherits its own face ids from its parent without lookups.
+template <int K, int J, int I>
+requires(1 <= I && I < J && J < K) constexpr auto subface_map() {
+  constexpr auto fk = local_faces<K, J>();
+  constexpr auto fj = local_faces<J, I>();
+  constexpr auto fki = local_faces<K, I>();
+  std::array<std::array<int, fj.size()>, fk.size()> out{};
+  for (std::size_t f = 0; f < fk.size(); ++f)
+    for (std::size_t g = 0; g < fj.size(); ++g) {
+      std::array<int, I + 1> verts{};
+      for (int a = 0; a <= I; ++a)
+        verts[a] = fk[f][fj[g][a]];
+      for (std::size_t h = 0; h < fki.size(); ++h) {
+        bool same = true;
+        for (int a = 0; a <= I; ++a) {
+          bool found = false;
+          for (int b = 0; b <= I; ++b)
+            found = found || fki[h][b] == verts[a];
+          same = same && found;
+        }
+        if (same) out[f][g] = static_cast<int>(h);
+      }
+    }
+  return out;
+}
+} // namespace detail
+
 class SimplicialComplex {
   template <int K>
   struct Store {
-    std::vector<Simplex<K>> simplices;                                 // stored orientation
-    std::unordered_map<Simplex<K>, int, detail::SimplexKeyHash> index; // sorted key -> id
-    std::vector<int> material;                                         // -1 = untagged
+    std::vector<Simplex<K>> simplices; // stored orientation
+    detail::SimplexIndex<K + 1> index; // sorted key -> id
+    std::vector<int> material;         // -1 = untagged
   };
   template <class Seq>
   struct FaceTablesOf;
@@ -274,11 +353,7 @@ public:
   /// Id of the K-simplex with the vertex set of s (any order), or -1.
   template <int K>
   requires SimplexDimension<K>
-  [[nodiscard]] int find(const Simplex<K>& s) const {
-    auto& idx = store<K>().index;
-    auto it = idx.find(detail::sorted(s));
-    return it == idx.end() ? -1 : it->second;
-  }
+  [[nodiscard]] int find(const Simplex<K>& s) const { return store<K>().index.find(detail::sorted(s)); }
 
   template <int K>
   requires SimplexDimension<K>
@@ -441,13 +516,14 @@ public:
     }
   }
 
-  /// Reserves storage for about n K-simplices (and their faces' hash maps).
+  /// Reserves storage (simplices, hash index, face tables) for about n K-simplices.
   template <int K>
   requires SimplexDimension<K>
   void reserve(std::size_t n) {
     store<K>().simplices.reserve(n);
     store<K>().material.reserve(n);
     store<K>().index.reserve(n);
+    reserve_face_tables<K, 1>(n);
   }
 
 private:
@@ -462,14 +538,30 @@ private:
 
   void invalidate() { incidence_valid_ = false; }
 
+  template <int K, int J>
+  void reserve_face_tables(std::size_t n) {
+    if constexpr (J < K) {
+      face_table<K, J>().reserve(n);
+      reserve_face_tables<K, J + 1>(n);
+    }
+  }
+  template <int K, int J>
+  auto& face_table() {
+    return std::get<detail::face_pair_index(J, K)>(face_tables_);
+  }
+  template <int K, int J>
+  const auto& face_table() const {
+    return std::get<detail::face_pair_index(J, K)>(face_tables_);
+  }
+
   /// Finds or creates s; its faces of every dimension 1 <= J < K are found or created with the
-  /// orientation given by local_faces<K, J>().
+  /// orientation given by local_faces<K, J>(). A face created here takes its own faces from s's
+  /// (subface_map), so a tet costs 10 hash lookups: 6 edges and 4 triangles.
   template <int K>
   int insert(const Simplex<K>& s) {
     auto& st = store<K>();
-    auto [it, fresh] = st.index.try_emplace(detail::sorted(s), static_cast<int>(st.simplices.size()));
-    if (!fresh) return it->second;
-    const int id = it->second;
+    const auto [id, fresh] = st.index.find_or_insert(detail::sorted(s));
+    if (!fresh) return id;
     st.simplices.push_back(s);
     st.material.push_back(-1);
     invalidate();
@@ -480,20 +572,38 @@ private:
   void add_faces(const Simplex<K>& s, int id) {
     if constexpr (J < K) {
       constexpr auto lf = local_faces<K, J>();
-      FaceIds<K, J> ids{};
+      auto& table = face_table<K, J>();
+      if (table.size() <= static_cast<std::size_t>(id)) table.resize(static_cast<std::size_t>(id) + 1);
+      auto& fst = store<J>();
       for (std::size_t f = 0; f < lf.size(); ++f) {
         Simplex<J> face{};
         for (int a = 0; a <= J; ++a)
           face[a] = s[lf[f][a]];
-        ids[f] = insert<J>(face);
+        const auto [fid, fresh] = fst.index.find_or_insert(detail::sorted(face));
+        if (fresh) {
+          fst.simplices.push_back(face);
+          fst.material.push_back(-1);
+          inherit_faces<K, J, 1>(id, static_cast<int>(f), fid);
+        }
+        table[static_cast<std::size_t>(id)][f] = fid;
       }
-      auto& table = std::get<detail::face_pair_index(J, K)>(face_tables_);
-      if (static_cast<int>(table.size()) <= id) table.resize(static_cast<std::size_t>(id) + 1);
-      table[static_cast<std::size_t>(id)] = ids;
       add_faces<K, J + 1>(s, id);
     }
   }
-
+  /// Face ids of the new J-face fid (face f of K-simplex parent) from the parent's I-faces, I < J.
+  template <int K, int J, int I>
+  void inherit_faces(int parent, int f, int fid) {
+    if constexpr (I < J) {
+      constexpr auto map = detail::subface_map<K, J, I>();
+      auto& ft = face_table<J, I>();
+      if (ft.size() <= static_cast<std::size_t>(fid)) ft.resize(static_cast<std::size_t>(fid) + 1);
+      const auto& pt = face_table<K, I>()[static_cast<std::size_t>(parent)];
+      for (std::size_t g = 0; g < map[0].size(); ++g)
+        ft[static_cast<std::size_t>(fid)][g] =
+            pt[static_cast<std::size_t>(map[static_cast<std::size_t>(f)][g])];
+      inherit_faces<K, J, I + 1>(parent, f, fid);
+    }
+  }
   template <int K, int J>
   void refresh_faces(int id) {
     if constexpr (J < K) {
