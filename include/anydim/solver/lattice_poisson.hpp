@@ -218,7 +218,20 @@ public:
   /// Throws input_error naming the first negative / non-finite weight or diagonal term, or a
   /// weight on a link that leaves the box.
   void validate() const {
-    for (std::int64_t o = 0; o < size_; ++o) {
+    bool ok = true;
+    for_each_line([&](std::int64_t o0, const std::array<bool, D>& has_next) {
+      for (int k = 0; k < n_[0]; ++k) {
+        const auto u = static_cast<std::size_t>(o0 + k);
+        for (int a = 0; a < D; ++a) {
+          const T w = w_[a][u];
+          const bool last = a == 0 ? k + 1 >= n_[0] : !has_next[a];
+          ok = ok && w >= T(0) && std::isfinite(w) && !(last && w != T(0));
+        }
+        ok = ok && c_[u] >= T(0) && std::isfinite(c_[u]);
+      }
+    });
+    if (ok) return;
+    for (std::int64_t o = 0; o < size_; ++o) { // slow pass: find and name the first bad entry
       const auto u = static_cast<std::size_t>(o);
       const Index i = index(o);
       for (int a = 0; a < D; ++a) {
@@ -329,37 +342,69 @@ public:
   /// Connected components of active samples through links of weight > 0, and which of them
   /// float (c = 0 on the whole component: A is singular there with the constant null space).
   [[nodiscard]] LatticeComponents components() const {
+    // Union-find over the links (path halving, union to the smaller root), one pass over lines.
+    std::vector<std::int64_t> parent(static_cast<std::size_t>(size_));
+    for (std::int64_t o = 0; o < size_; ++o)
+      parent[static_cast<std::size_t>(o)] = o;
+    auto find = [&](std::int64_t o) {
+      while (parent[static_cast<std::size_t>(o)] != o) {
+        auto& p = parent[static_cast<std::size_t>(o)];
+        p = parent[static_cast<std::size_t>(p)];
+        o = p;
+      }
+      return o;
+    };
+    auto unite = [&](std::int64_t u, std::int64_t v) {
+      u = find(u);
+      v = find(v);
+      if (u == v) return;
+      if (u < v)
+        parent[static_cast<std::size_t>(v)] = u;
+      else
+        parent[static_cast<std::size_t>(u)] = v;
+    };
+    for_each_line([&](std::int64_t o0, const std::array<bool, D>& has_next) {
+      for (int k = 0; k < n_[0]; ++k) {
+        const std::int64_t o = o0 + k;
+        if (k + 1 < n_[0] && link(0, o) > T(0)) unite(o, o + 1);
+        for (int a = 1; a < D; ++a)
+          if (has_next[a] && link(a, o) > T(0)) unite(o, o + stride_[a]);
+      }
+    });
     LatticeComponents out;
     out.label.assign(static_cast<std::size_t>(size_), -1);
-    std::vector<std::int64_t> stack;
-    for (std::int64_t s = 0; s < size_; ++s) {
-      if (!active_[static_cast<std::size_t>(s)] || out.label[static_cast<std::size_t>(s)] >= 0) continue;
-      const int id = out.count();
-      std::int64_t count = 0;
-      bool floating = true;
-      out.label[static_cast<std::size_t>(s)] = id;
-      stack.push_back(s);
-      while (!stack.empty()) {
-        const std::int64_t o = stack.back();
-        stack.pop_back();
-        ++count;
-        if (c_[static_cast<std::size_t>(o)] > T(0)) floating = false;
-        const Index i = index(o);
-        for (int a = 0; a < D; ++a) {
-          auto visit = [&](std::int64_t j) {
-            if (out.label[static_cast<std::size_t>(j)] < 0) {
-              out.label[static_cast<std::size_t>(j)] = id;
-              stack.push_back(j);
-            }
-          };
-          if (i[a] + 1 < n_[a] && link(a, o) > T(0)) visit(o + stride_[a]);
-          if (i[a] > 0 && link(a, o - stride_[a]) > T(0)) visit(o - stride_[a]);
-        }
+    std::vector<int> id_of_root(static_cast<std::size_t>(size_), -1);
+    for (std::int64_t o = 0; o < size_; ++o) {
+      const auto u = static_cast<std::size_t>(o);
+      if (!active_[u]) continue;
+      const auto r = static_cast<std::size_t>(find(o));
+      if (id_of_root[r] < 0) { // components numbered in order of their first sample
+        id_of_root[r] = out.count();
+        out.size.push_back(0);
+        out.floating.push_back(1);
       }
-      out.size.push_back(count);
-      out.floating.push_back(floating ? 1 : 0);
+      const int id = id_of_root[r];
+      out.label[u] = id;
+      ++out.size[static_cast<std::size_t>(id)];
+      if (c_[u] > T(0)) out.floating[static_cast<std::size_t>(id)] = 0;
     }
     return out;
+  }
+
+  /// f(first offset of the line, has_next) for every line along axis 0; has_next[a] (a >= 1)
+  /// says whether the line has a neighbour line at +e_a inside the box.
+  template <class F>
+  void for_each_line(F&& f) const {
+    const std::int64_t lines = size_ / n_[0];
+    std::array<bool, D> has_next{};
+    for (std::int64_t l = 0; l < lines; ++l) {
+      std::int64_t r = l;
+      for (int a = 1; a < D; ++a) {
+        has_next[a] = static_cast<int>(r % n_[a]) + 1 < n_[a];
+        r /= n_[a];
+      }
+      f(l * n_[0], has_next);
+    }
   }
 
 private:

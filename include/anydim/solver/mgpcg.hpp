@@ -46,7 +46,7 @@ struct MultigridOptions {
   MultigridSmoother smoother = MultigridSmoother::red_black_gauss_seidel;
   int sweeps = 2; ///< pre- and post-smoothing sweeps per level
   double jacobi_omega = 2.0 / 3.0;
-  std::int64_t coarsest_size = 256; ///< coarsen until a level has at most this many active samples
+  std::int64_t coarsest_size = 64; ///< coarsen until a level has at most this many active samples
   int max_levels = 24;
   bool throw_on_failure = false; ///< solver_error instead of converged = false
 };
@@ -79,12 +79,23 @@ public:
     levels_.emplace_back();
     auto& L0 = levels_.back();
     L0.resize(problem.extent());
-    for (std::int64_t o = 0; o < L0.size; ++o) {
-      const auto u = static_cast<std::size_t>(o);
-      L0.active[u] = problem.is_active(o) ? 1 : 0;
-      L0.c[u] = L0.active[u] ? problem.diagonal_terms()[u] : T(0);
-      for (int a = 0; a < D; ++a)
-        L0.w[a][u] = problem.link(a, o);
+    // Effective weights: a link counts only between two active samples (validate() made the
+    // last layer along each axis zero, so u + stride is read only for in-box links).
+    const auto& act = problem.active_mask();
+    for (std::size_t u = 0; u < act.size(); ++u) {
+      L0.active[u] = act[u] ? 1 : 0;
+      L0.c[u] = act[u] ? problem.diagonal_terms()[u] : T(0);
+    }
+    for (int a = 0; a < D; ++a) {
+      const auto& w = problem.weights(a);
+      const auto st = static_cast<std::size_t>(problem.stride(a));
+      parallel_for(
+          0, L0.size,
+          [&](std::int64_t o) {
+            const auto u = static_cast<std::size_t>(o);
+            L0.w[a][u] = (w[u] != T(0) && act[u] && act[u + st]) ? w[u] : T(0);
+          },
+          4096);
     }
     L0.finish_diagonal();
     L0.r.assign(static_cast<std::size_t>(L0.size), T(0));
@@ -281,10 +292,8 @@ private:
 
   void smooth(Level& L, const T* b, T* x, bool pre) {
     if (opt_.smoother == MultigridSmoother::red_black_gauss_seidel) {
-      for (int s = 0; s < opt_.sweeps; ++s) {
-        detail::level_rb_colour(L, b, x, pre ? 0 : 1);
-        detail::level_rb_colour(L, b, x, pre ? 1 : 0);
-      }
+      for (int s = 0; s < opt_.sweeps; ++s)
+        detail::level_rb_sweep(L, b, x, pre ? 0 : 1);
     } else {
       const T omega = static_cast<T>(opt_.jacobi_omega);
       T* r = L.r.data();

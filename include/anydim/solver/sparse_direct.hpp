@@ -136,6 +136,8 @@ public:
     return xd.template cast<T>();
   }
   [[nodiscard]] const SolveReport& report() const { return report_; }
+  /// Nonzeros of the Cholesky factor L (CHOLMOD's count from the analysis), 0 before compute().
+  [[nodiscard]] double factor_nonzeros() const { return llt_ ? llt_->cholmod().lnz : 0.0; }
 
 private:
   Eigen::SparseMatrix<double> A_;

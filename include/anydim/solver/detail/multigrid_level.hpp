@@ -8,6 +8,7 @@
 #include <anydim/core/parallel.hpp>
 #include <anydim/core/vec.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -47,24 +48,32 @@ struct MgLevel {
   /// d and inv_d from w and c.
   void finish_diagonal() {
     active_count = 0;
-    for (std::int64_t o = 0; o < size; ++o) {
-      const auto u = static_cast<std::size_t>(o);
-      if (!active[u]) {
-        d[u] = inv_d[u] = T(0);
-        continue;
-      }
-      ++active_count;
-      T sum = c[u];
-      std::int64_t r = o;
-      for (int a = 0; a < D; ++a) {
-        const int ia = static_cast<int>(r % n[a]);
-        r /= n[a];
-        sum += w[a][u];
-        if (ia > 0) sum += w[a][u - static_cast<std::size_t>(s[a])];
-      }
-      d[u] = sum;
-      inv_d[u] = sum > T(0) ? T(1) / sum : T(0);
-    }
+    for (std::int64_t o = 0; o < size; ++o)
+      active_count += active[static_cast<std::size_t>(o)] ? 1 : 0;
+    parallel_for(
+        0, lines,
+        [&](std::int64_t l) {
+          const std::int64_t o0 = l * n[0];
+          std::array<bool, D> has_prev{};
+          std::int64_t r = l;
+          for (int a = 1; a < D; ++a) {
+            has_prev[a] = r % n[a] > 0;
+            r /= n[a];
+          }
+          for (int k = 0; k < n[0]; ++k) {
+            const auto u = static_cast<std::size_t>(o0 + k);
+            if (!active[u]) {
+              d[u] = inv_d[u] = T(0);
+              continue;
+            }
+            T sum = c[u] + w[0][u] + (k > 0 ? w[0][u - 1] : T(0));
+            for (int a = 1; a < D; ++a)
+              sum += w[a][u] + (has_prev[a] ? w[a][u - static_cast<std::size_t>(s[a])] : T(0));
+            d[u] = sum;
+            inv_d[u] = sum > T(0) ? T(1) / sum : T(0);
+          }
+        },
+        16);
   }
   [[nodiscard]] std::size_t bytes() const {
     std::size_t b_ = 0;
@@ -137,12 +146,12 @@ void level_rows(const MgLevel<D, T>& L, const T* x, F&& f) {
       line_grain);
 }
 
-/// One colour of red-black Gauss-Seidel (colour 0: even index sum), in place on x.
+/// One colour of red-black Gauss-Seidel (colour 0: even index sum) on the lines [l0, l1), in place.
 template <int D, class T>
-void level_rb_colour(const MgLevel<D, T>& L, const T* b, T* x, int colour) {
+void level_rb_lines(const MgLevel<D, T>& L, const T* b, T* x, int colour, std::int64_t l0, std::int64_t l1) {
   const int n0 = L.n[0];
   parallel_for(
-      0, L.lines,
+      l0, l1,
       [&](std::int64_t l) {
         const std::int64_t o0 = l * n0;
         const LineNeighbours<D, T> nb(L, x, l);
@@ -160,6 +169,23 @@ void level_rb_colour(const MgLevel<D, T>& L, const T* b, T* x, int colour) {
         if (k == n0 - 1 && k > 0) xc[k] = id[k] * (bc[k] + w0[k - 1] * xc[k - 1] + nb.sum(k));
       },
       line_grain);
+}
+
+/// One red-black Gauss-Seidel sweep: colour `first` on every sample, then the other colour.
+/// Fused as a wavefront over slabs of the last axis (colour `first` on slab [p, p+B), then the
+/// other colour on [p-1, p+B-1), whose neighbours of colour `first` are all final), so each
+/// slab is read from memory once per sweep instead of twice. Same result as two full passes.
+template <int D, class T>
+void level_rb_sweep(const MgLevel<D, T>& L, const T* b, T* x, int first) {
+  const int nl = L.n[D - 1];
+  const std::int64_t per_plane = L.lines / nl; // lines in one slab layer (1 in 2D)
+  const int B =
+      static_cast<int>(std::max<std::int64_t>(1, 16384 / std::max<std::int64_t>(1, L.n[0] * per_plane)));
+  for (int p = 0; p < nl + B; p += B) {
+    if (p < nl) level_rb_lines(L, b, x, first, p * per_plane, std::min(p + B, nl) * per_plane);
+    const int q0 = std::max(p - 1, 0), q1 = std::min(p + B - 1, nl);
+    if (q0 < q1) level_rb_lines(L, b, x, 1 - first, q0 * per_plane, q1 * per_plane);
+  }
 }
 
 /// Separable transfer passes over one axis a. The box is viewed as (outer, axis a, inner) with
@@ -183,53 +209,88 @@ AxisView axis_view(const IVec<D>& e, int a) {
 /// scaled by 1/2: J <- 3/8 (in[2J] + in[2J+1]) + 1/8 (in[2J-1] + in[2J+2]) (terms outside dropped).
 template <class T>
 void restrict_axis(const T* in, const AxisView& v, T* out) {
-  const int nc = (v.n + 1) / 2;
+  const int n = v.n, nc = (n + 1) / 2;
+  const std::int64_t inner = v.inner;
   parallel_for(
-      0, v.outer * nc,
-      [&](std::int64_t q) {
-        const std::int64_t o = q / nc;
-        const int J = static_cast<int>(q % nc);
-        T* dst = out + q * v.inner;
-        auto src = [&](int f) { return in + (o * v.n + f) * v.inner; };
-        const T* s0 = src(2 * J);
-        const T* s1 = 2 * J + 1 < v.n ? src(2 * J + 1) : nullptr;
-        const T* sm = 2 * J - 1 >= 0 ? src(2 * J - 1) : nullptr;
-        const T* sp = 2 * J + 2 < v.n ? src(2 * J + 2) : nullptr;
-        for (std::int64_t i = 0; i < v.inner; ++i) {
-          T acc = T(0.375) * s0[i];
-          if (s1) acc += T(0.375) * s1[i];
-          if (sm) acc += T(0.125) * sm[i];
-          if (sp) acc += T(0.125) * sp[i];
-          dst[i] = acc;
+      0, v.outer,
+      [&](std::int64_t o) {
+        const T* src = in + o * n * inner;
+        T* dst = out + o * nc * inner;
+        if (inner == 1) { // contiguous axis: a scalar 4-tap filter with boundary taps peeled
+          for (int J = 0; J < nc; ++J) {
+            const int f = 2 * J;
+            T acc = T(0.375) * src[f];
+            if (f + 1 < n) acc += T(0.375) * src[f + 1];
+            if (f >= 1) acc += T(0.125) * src[f - 1];
+            if (f + 2 < n) acc += T(0.125) * src[f + 2];
+            dst[J] = acc;
+          }
+          return;
+        }
+        for (int J = 0; J < nc; ++J) {
+          const int f = 2 * J;
+          const T* s0 = src + f * inner;
+          T* d = dst + J * inner;
+          if (f >= 1 && f + 2 < n) { // interior: all four taps
+            const T* sm = s0 - inner;
+            const T* s1 = s0 + inner;
+            const T* sp = s0 + 2 * inner;
+            for (std::int64_t i = 0; i < inner; ++i)
+              d[i] = T(0.375) * (s0[i] + s1[i]) + T(0.125) * (sm[i] + sp[i]);
+          } else {
+            for (std::int64_t i = 0; i < inner; ++i) {
+              T acc = T(0.375) * s0[i];
+              if (f + 1 < n) acc += T(0.375) * s0[i + inner];
+              if (f >= 1) acc += T(0.125) * s0[i - inner];
+              if (f + 2 < n) acc += T(0.125) * s0[i + 2 * inner];
+              d[i] = acc;
+            }
+          }
         }
       },
-      std::max<std::int64_t>(1, 4096 / std::max<std::int64_t>(1, v.inner)));
+      std::max<std::int64_t>(1, 8192 / std::max<std::int64_t>(1, n * inner)));
 }
 
-/// out (fine along a, nf samples) = linear cell-centred interpolation of in (nc = ceil(nf/2))
-/// along a: f <- 3/4 in[f/2] + 1/4 in[f/2 -+ 1] (the neighbour on f's side; dropped outside).
-/// g(offset_out, value) receives each value (assignment or a fused accumulation).
+/// Linear cell-centred interpolation along a, from nc = vc.n samples to nf (nc = ceil(nf/2)):
+/// f <- 3/4 in[f/2] + 1/4 in[f/2 -+ 1] (the neighbour on f's side; dropped outside the box).
+/// g(offset_out, value) receives each value (an assignment or a fused accumulation).
 template <class T, class G>
 void prolong_axis(const T* in, const AxisView& vc, int nf, G&& g) {
   const int nc = vc.n;
+  const std::int64_t inner = vc.inner;
   parallel_for(
-      0, vc.outer * nf,
-      [&](std::int64_t q) {
-        const std::int64_t o = q / nf;
-        const int f = static_cast<int>(q % nf);
-        const int J = f / 2;
-        const int nbr = (f % 2 == 0) ? J - 1 : J + 1;
-        const T* s0 = in + (o * nc + J) * vc.inner;
-        const T* s1 = (nbr >= 0 && nbr < nc) ? in + (o * nc + nbr) * vc.inner : nullptr;
-        const std::int64_t base = q * vc.inner;
-        if (s1)
-          for (std::int64_t i = 0; i < vc.inner; ++i)
-            g(base + i, T(0.75) * s0[i] + T(0.25) * s1[i]);
-        else
-          for (std::int64_t i = 0; i < vc.inner; ++i)
-            g(base + i, T(0.75) * s0[i]);
+      0, vc.outer,
+      [&](std::int64_t o) {
+        const T* src = in + o * nc * inner;
+        const std::int64_t base = o * nf * inner;
+        if (inner == 1) { // contiguous axis
+          for (int J = 0; J < nc; ++J) {
+            const T c = T(0.75) * src[J];
+            g(base + 2 * J, c + (J > 0 ? T(0.25) * src[J - 1] : T(0)));
+            if (2 * J + 1 < nf) g(base + 2 * J + 1, c + (J + 1 < nc ? T(0.25) * src[J + 1] : T(0)));
+          }
+          return;
+        }
+        for (int J = 0; J < nc; ++J) {
+          const T* s0 = src + J * inner;
+          const std::int64_t o0 = base + 2 * J * inner, o1 = o0 + inner;
+          const bool lo = J > 0, hi = J + 1 < nc, second = 2 * J + 1 < nf;
+          if (lo && hi) { // interior: both children, both neighbours
+            const T* sl = s0 - inner;
+            const T* sh = s0 + inner;
+            for (std::int64_t i = 0; i < inner; ++i) {
+              g(o0 + i, T(0.75) * s0[i] + T(0.25) * sl[i]);
+              g(o1 + i, T(0.75) * s0[i] + T(0.25) * sh[i]);
+            }
+          } else {
+            for (std::int64_t i = 0; i < inner; ++i) {
+              g(o0 + i, T(0.75) * s0[i] + (lo ? T(0.25) * s0[i - inner] : T(0)));
+              if (second) g(o1 + i, T(0.75) * s0[i] + (hi ? T(0.25) * s0[i + inner] : T(0)));
+            }
+          }
+        }
       },
-      std::max<std::int64_t>(1, 4096 / std::max<std::int64_t>(1, vc.inner)));
+      std::max<std::int64_t>(1, 8192 / std::max<std::int64_t>(1, nf * inner)));
 }
 
 } // namespace anydim::detail
