@@ -9,12 +9,13 @@
 //   3D  psi = (sin 2pi y sin 2pi z, sin 2pi z sin 2pi x, sin 2pi x sin 2pi y) / (2 pi)
 // Errors are L-infinity against the analytic u = curl psi at random points, over the whole box
 // ("all": includes the half cell next to the walls where direct interpolants clamp) and over the
-// interior [h, 1 - h]^D. Writes results/bench_interpolants.json and results/bench_interpolants.csv.
+// interior [h, 1 - h]^D. Writes results/bench_interpolants.json, .csv and .png (error vs time, log-log).
 #include <anydim/baseline.hpp>
 #include <anydim/curlflow/gauge.hpp>
 #include <anydim/curlflow/interpolant.hpp>
 #include <anydim/grid.hpp>
 
+#include "../examples/png.hpp"
 #include "harness.hpp"
 
 #include <cmath>
@@ -65,6 +66,77 @@ FaceField<D> make_field(int n) {
 struct Row {
   double ns_velocity = 0, ns_jacobian = 0, linf_all = 0, linf_interior = 0;
 };
+struct PlotPoint {
+  int dim, n;
+  std::string name;
+  double ns, err;
+};
+const std::vector<std::string> kNames{"multilinear", "monotone_cubic", "curl_flow_N1", "curl_flow_N2",
+                                      "curl_flow_N3"};
+
+/// Error vs time, log-log, one panel per dimension; a line per interpolant through its resolutions.
+void plot(const std::vector<PlotPoint>& pts, const std::filesystem::path& path) {
+  const int W = 460, H = 380, L = 70, T = 40, B = 50, R = 20;
+  std::vector<png::Rgb> pal(16, png::Rgb{255, 255, 255});
+  pal[1] = {0, 0, 0};
+  pal[2] = {215, 215, 215};
+  const png::Rgb colours[5] = {{200, 40, 40}, {230, 140, 20}, {120, 120, 120}, {30, 90, 200}, {40, 160, 80}};
+  for (int k = 0; k < 5; ++k)
+    pal[3 + k] = colours[k];
+  png::IndexedImage img(2 * W, H + 90, pal, 0);
+  for (int d = 2; d <= 3; ++d) {
+    double x0 = 1e300, x1 = 0, y0 = 1e300, y1 = 0;
+    for (const auto& p : pts)
+      if (p.dim == d)
+        x0 = std::min(x0, p.ns), x1 = std::max(x1, p.ns), y0 = std::min(y0, p.err), y1 = std::max(y1, p.err);
+    if (!(x1 > 0)) continue;
+    const double lx0 = std::floor(std::log10(x0)), lx1 = std::ceil(std::log10(x1));
+    const double ly0 = std::floor(std::log10(y0)), ly1 = std::ceil(std::log10(y1));
+    const int ox = (d - 2) * W;
+    auto X = [&](double v) {
+      return ox + L + static_cast<int>((std::log10(v) - lx0) / (lx1 - lx0) * (W - L - R));
+    };
+    auto Y = [&](double v) {
+      return T + static_cast<int>((ly1 - std::log10(v)) / (ly1 - ly0) * (H - T - B));
+    };
+    for (double e = lx0; e <= lx1; ++e) {
+      const int x = X(std::pow(10.0, e));
+      img.rect(x, T, x, H - B, 2);
+      img.text(x - 12, H - B + 8, "1E" + std::to_string(static_cast<int>(e)), 1, 1);
+    }
+    for (double e = ly0; e <= ly1; ++e) {
+      const int y = Y(std::pow(10.0, e));
+      img.rect(ox + L, y, ox + W - R, y, 2);
+      img.text(ox + L - 34, y - 3, "1E" + std::to_string(static_cast<int>(e)), 1, 1);
+    }
+    img.rect(ox + L, H - B, ox + W - R, H - B, 1);
+    img.rect(ox + L, T, ox + L, H - B, 1);
+    img.text(ox + L, 12, std::to_string(d) + "D: LINF ERROR VS NS PER VELOCITY QUERY", 1, 1);
+    img.text(ox + L + 60, H - B + 24, "NS PER QUERY (LOG)", 1, 1);
+    for (std::size_t k = 0; k < kNames.size(); ++k) {
+      int px = -1, py = -1;
+      for (const auto& p : pts) {
+        if (p.dim != d || p.name != kNames[k]) continue;
+        const int x = X(p.ns), y = Y(p.err);
+        if (px >= 0) { // line segment by dense dots
+          const int steps = std::max(std::abs(x - px), std::abs(y - py));
+          for (int s = 0; s <= steps; ++s)
+            img.dot(px + (x - px) * double(s) / steps, py + (y - py) * double(s) / steps, 2,
+                    static_cast<std::uint8_t>(3 + k));
+        }
+        img.dot(x, y, 7, static_cast<std::uint8_t>(3 + k));
+        px = x, py = y;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < kNames.size(); ++k) {
+    const int x = 20 + static_cast<int>(k) * 180, y = H + 40;
+    img.dot(x, y + 3, 7, static_cast<std::uint8_t>(3 + k));
+    img.text(x + 10, y, kNames[k], 1, 1);
+  }
+  img.text(20, H + 65, "ONE POINT PER RESOLUTION: THE ERROR FALLS AS N GROWS ALONG EACH LINE", 1, 1);
+  png::write(path, img);
+}
 
 template <int D, class F>
 Row measure(const F& f, const std::vector<Vec<D>>& pts, double h, int reps) {
@@ -88,7 +160,8 @@ Row measure(const F& f, const std::vector<Vec<D>>& pts, double h, int reps) {
 }
 
 template <int D>
-void run(const bench::Args& args, bench::Results& res, bench::Table& table, std::ofstream& csv) {
+void run(const bench::Args& args, bench::Results& res, bench::Table& table, std::ofstream& csv,
+         std::vector<PlotPoint>& plot_points) {
   const std::vector<int> sizes = D == 2
                                      ? (args.quick ? std::vector<int>{32, 64} : std::vector<int>{32, 64, 128})
                                      : (args.quick ? std::vector<int>{16, 32} : std::vector<int>{16, 32, 64});
@@ -114,6 +187,7 @@ void run(const bench::Args& args, bench::Results& res, bench::Table& table, std:
                  bench::fmt(r.ns_velocity / base.ns_velocity, "%.2f"), bench::fmt(r.ns_jacobian, "%.1f"),
                  bench::fmt(r.linf_all, "%.2e"), bench::fmt(r.linf_interior, "%.2e"),
                  bench::fmt(r.linf_interior / base.linf_interior, "%.2f")});
+      plot_points.push_back({D, n, name, r.ns_velocity, r.linf_interior});
       csv << D << "," << n << "," << name << "," << r.ns_velocity << "," << r.ns_jacobian << "," << r.linf_all
           << "," << r.linf_interior << "\n";
     };
@@ -138,12 +212,15 @@ int main(int argc, char** argv) {
                       "Linf interior", "err x multilinear"});
   std::ofstream csv(args.file("bench_interpolants.csv"));
   csv << "dim,n,interpolant,ns_velocity,ns_velocity_jacobian,linf_all,linf_interior\n";
-  run<2>(args, res, table, csv);
-  run<3>(args, res, table, csv);
+  std::vector<PlotPoint> points;
+  run<2>(args, res, table, csv, points);
+  run<3>(args, res, table, csv, points);
+  plot(points, args.file("bench_interpolants.png"));
   table.print();
   std::printf(
       "data: discrete curl of an analytic potential (discretely divergence free); 'all' includes the\n"
       "half cell at the walls where direct interpolants clamp (first order there).\n");
-  std::printf("wrote %s\n", args.file("bench_interpolants.csv").string().c_str());
+  std::printf("wrote %s and %s\n", args.file("bench_interpolants.csv").string().c_str(),
+              args.file("bench_interpolants.png").string().c_str());
   res.write();
 }
