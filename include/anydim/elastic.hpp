@@ -7,6 +7,7 @@
 #include <anydim/elastic/discrete_elastic_rod.hpp>
 #include <anydim/elastic/dual.hpp>
 #include <anydim/elastic/energy_concepts.hpp>
+#include <anydim/elastic/from_mesh.hpp>
 #include <anydim/elastic/hinge.hpp>
 #include <anydim/elastic/material.hpp>
 #include <anydim/elastic/model.hpp>

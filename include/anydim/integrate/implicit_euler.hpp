@@ -60,6 +60,10 @@ struct IntegratorOptions {
   int max_newton_iterations = 50;
   double newton_tolerance = 1e-6; // max |Newton step| <= tol * model size (positions), <= tol (angles)
   HessianProjection projection = HessianProjection::clamp;
+  // Try the exact (unprojected) Hessian first and project only once it is found not positive
+  // definite (factorisation fails or the direction is not a descent direction); then projection
+  // stays on for the rest of that solve. Keeps Newton quadratic near a solution in compression.
+  bool exact_hessian_first = true;
   LinearSolverKind linear_solver = LinearSolverKind::cholmod;
   double cg_tolerance = 1e-8;
   int cg_max_iterations = 20000;
@@ -124,6 +128,8 @@ public:
   [[nodiscard]] const SymmetricSolver& solver() const { return solver_; }
   [[nodiscard]] double model_size() const { return size_; }
   [[nodiscard]] int free_dof_count() const { return static_cast<int>(free_.size()); }
+  /// The report of the last Newton solve (also after a failure).
+  [[nodiscard]] const NewtonReport& last_newton() const { return last_; }
 
   void set_state(const Eigen::VectorXd& q, const Eigen::VectorXd& v) {
     if (q.size() != q_.size() || v.size() != v_.size())
@@ -205,7 +211,8 @@ public:
     prepare_pattern();
     Eigen::VectorXd x = q_;
     apply_scripts(x, t_);
-    NewtonReport rep;
+    NewtonReport& rep = last_;
+    rep = NewtonReport{};
     std::string why;
     if (!newton(0.0, x, q_, v_, max_iterations, rep, why))
       raise<solver_error>("ImplicitEuler::solve_static: ", why, " after ", rep.iterations,
@@ -325,7 +332,8 @@ private:
         return false;
       }
     }
-    NewtonReport nr;
+    NewtonReport& nr = last_;
+    nr = NewtonReport{};
     const bool ok = newton(h, x, q_, v_, options_.max_newton_iterations, nr, why);
     accumulate(rep.newton, nr);
     if (!ok) return false;
@@ -458,9 +466,9 @@ private:
     const int nf = static_cast<int>(free_.size());
     Eigen::VectorXd r(nf), p = Eigen::VectorXd::Zero(nf), xt;
     Matrix& A = assembler_.matrix();
+    HessianProjection proj = options_.exact_hessian_first ? HessianProjection::none : options_.projection;
     for (int it = 0; it < max_iterations; ++it) {
       double phi = 0.0;
-      HessianProjection proj = options_.projection;
       if (!potential(h, x, xn, vn, fext, proj, true, phi, &r, rep)) {
         why = it == 0 ? "the start configuration is not admissible (inverted or degenerate element, NaN)"
                       : "NaN or inadmissible stencil during Newton";
@@ -486,8 +494,8 @@ private:
         rep.linear_seconds += now() - t0;
         if (solved) break;
         ++rep.regularisations;
-        if (proj == HessianProjection::none) {
-          proj = HessianProjection::clamp;
+        if (proj == HessianProjection::none && options_.projection != HessianProjection::none) {
+          proj = options_.projection;
           if (!potential(h, x, xn, vn, fext, proj, true, phi, &r, rep)) {
             why = "NaN or inadmissible stencil during Newton";
             return false;
@@ -571,6 +579,7 @@ private:
   Matrix kn_;
   SymmetricSolver solver_;
   StageTimer timer_;
+  NewtonReport last_;
 };
 
 } // namespace anydim
