@@ -6,4 +6,5 @@
 #include <anydim/curlflow/gauge.hpp>
 #include <anydim/curlflow/interpolant.hpp>
 #include <anydim/curlflow/projection.hpp>
+#include <anydim/curlflow/reconstruction_concepts.hpp>
 #include <anydim/curlflow/sweep.hpp>

@@ -319,6 +319,7 @@ template <int D, class T = double>
 requires GridDimension<D> && Real<T>
 class PotentialSolver {
 public:
+  static constexpr int dimension = D;
   explicit PotentialSolver(const Lattice<D>& lat, PotentialOptions<D> options = {})
       : lat_(lat), opt_(std::move(options)), psi_(lat, opt_.ghost) {
     if constexpr (D == 3) {
