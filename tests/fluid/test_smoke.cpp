@@ -3,6 +3,7 @@
 #include "support.hpp"
 
 #include <anydim/fluid.hpp>
+#include <anydim/fluid/curlflow_interpolation.hpp>
 
 #include <doctest/doctest.h>
 
@@ -161,4 +162,33 @@ TEST_CASE_TEMPLATE("smoke solver rejects bad input with typed errors", T, Dim<2>
   CHECK_THROWS_AS(NodeLevelSet<D>{bad}, input_error);
   SmokeConfig<D> other{anydim::test::box_lattice<D>(4)};
   CHECK_THROWS_AS(SmokeSolver<D>(other, NodeLevelSet<D>::sample(lat, obstacle<D>())), input_error);
+}
+
+TEST_CASE_TEMPLATE(
+    "Curl-Flow plugs into the particle stage: built from the projected fluxes, pointwise divergence free", T,
+    Dim<2>, Dim<3>) {
+  constexpr int D = T::value;
+  for (bool with_solid : {false, true}) {
+    auto cfg = plume_config<D>(D == 2 ? 16 : 8);
+    std::unique_ptr<SmokeSolver<D>> s = with_solid ? std::make_unique<SmokeSolver<D>>(cfg, obstacle<D>())
+                                                   : std::make_unique<SmokeSolver<D>>(cfg);
+    CurlFlowInterpolation<D, 2> curl(cfg.lattice, cfg.walls);
+    double worst_div = 0.0, speed = 0.0;
+    auto checked = [&](const InterpolantContext<D>& c) {
+      auto f = curl(c);
+      for (std::size_t k = 0; k < s->particles().size(); k += 7) {
+        const Vec<D> x = s->particles().position[k];
+        worst_div = std::max(worst_div, std::abs(f.jacobian(x).trace()));
+        speed = std::max(speed, f.velocity(x).norm());
+      }
+      return f;
+    };
+    for (int k = 0; k < 3; ++k)
+      s->step(0.04, checked);
+    CHECK(s->timer().at("psi construction").calls == 3); // emitters run first: particles every step
+    CHECK(speed > 0.0);
+    // analytic divergence of Curl-Flow vanishes to round-off (mixed partials cancel; §11, §12)
+    CHECK(worst_div < 1e-9 * std::max(1.0, speed) * cfg.lattice.cells(0));
+    CHECK(s->particles().size() > 0);
+  }
 }

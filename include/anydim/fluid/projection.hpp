@@ -165,6 +165,7 @@ public:
     const auto& act = problem_.active_mask();
     const auto F = flux_sums(u);
     double bn2 = 0.0;
+    const double isolated_tol = 1e-12 * (1.0 + u.max_abs());
     for (std::int64_t o = 0; o < problem_.size(); ++o) {
       const Index i = problem_.index(o);
       const bool on = act[static_cast<std::size_t>(o)] != 0;
@@ -175,7 +176,7 @@ public:
                            " is not finite");
       bn2 += b[o] * b[o];
       // A cell without any open face cannot be corrected: its flux sum must already vanish.
-      if (!on && std::abs(F[0](i)) > 1e-12 * (1.0 + u.max_abs()))
+      if (!on && std::abs(F[0](i)) > isolated_tol)
         raise<input_error>("CutCellProjection: cell ", detail::level_set_index_string<D>(i),
                            " has a prescribed net flux ", F[0](i), " but no open face (unsolvable)");
     }
