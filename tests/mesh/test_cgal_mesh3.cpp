@@ -47,6 +47,7 @@ TEST_CASE("Mesh_3 of an implicit sphere: positive tets, volume within 3%, closed
   // Surface points lie on the sphere; each flat facet cuts off at most facet_distance below it, so the
   // inscribed solid misses at most 4 pi r^2 * facet_distance: relative error <= 3 * 0.008 = 2.4 % < 3 %.
   const double exact = 4.0 / 3 * std::numbers::pi * r * r * r;
+  MESSAGE("implicit sphere volume relative error ", (st.volume - exact) / exact);
   CHECK(st.volume == doctest::Approx(exact).epsilon(0.03));
   CHECK(st.volume < exact * 1.001); // inscribed: never more (0.1 %: the surface points' location accuracy)
   check_closed_ball(c);
@@ -78,6 +79,7 @@ TEST_CASE("Mesh_3 of a closed triangle surface: fills the icosphere") {
   const auto st = stats(c);
   CHECK(st.min_volume > 0);
   // the remeshed boundary lies on the polyhedron; facets cut off at most facet_distance: <= 3 % of volume
+  MESSAGE("surface interior volume relative error ", (st.volume - enclosed) / enclosed);
   CHECK(st.volume == doctest::Approx(enclosed).epsilon(0.03));
   check_closed_ball(c);
   auto open = make_rectangle_shell(1, 1, 2, 2);

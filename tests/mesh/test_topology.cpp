@@ -95,6 +95,29 @@ TEST_CASE("icosphere: V - E + F = 2, closed, outward, volume converges to 4/3 pi
   CHECK(prev_err < 0.01);
 }
 
+TEST_CASE("manifold_face_pairs: hinge wings (K = 2) and shared rod vertices (K = 1)") {
+  const auto sphere = make_sphere_shell(1.0, 1);
+  for (const auto& p : manifold_face_pairs<2>(sphere)) {
+    const auto& e = sphere.simplex<1>(p.face);
+    for (int i = 0; i < 2; ++i) {
+      const auto& t = sphere.simplex<2>(p.simplex[static_cast<std::size_t>(i)]);
+      const int wing = t[static_cast<std::size_t>(p.local[static_cast<std::size_t>(i)])];
+      CHECK(wing != e[0]);
+      CHECK(wing != e[1]);
+    }
+    CHECK(p.simplex[0] != p.simplex[1]);
+  }
+  const auto rod = make_polyline_rod({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 1, 0), Vec3(3, 1, 1)});
+  const auto pairs = manifold_face_pairs<1>(rod);
+  REQUIRE(pairs.size() == 2);
+  for (const auto& p : pairs)
+    for (int i = 0; i < 2; ++i)
+      CHECK(rod.simplex<1>(p.simplex[static_cast<std::size_t>(i)])[static_cast<std::size_t>(
+                p.local[static_cast<std::size_t>(i)])] == p.face);
+  CHECK(pairs[0].face == 1);
+  CHECK(pairs[0].local == std::array<int, 2>{1, 0}); // head of edge 0, tail of edge 1
+}
+
 TEST_CASE("disk, rectangle and cylinder shells: counts, boundaries, orientation, quality") {
   const auto disk = make_disk_shell(0.5, 16); // thesis frisbee: 289 vertices, 512 faces, 64 rim edges
   CHECK(disk.vertex_count() == 289);

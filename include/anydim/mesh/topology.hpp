@@ -197,8 +197,9 @@ inline int euler_characteristic(const SimplicialComplex& c) {
 }
 
 /// A (K-1)-face shared by exactly two K-simplices; `local[i]` is the face's position in
-/// faces<K, K-1>(simplex[i]) (for K >= 2 the local vertex of simplex[i] opposite the face, i.e. the
-/// hinge's wing vertex for K = 2).
+/// faces<K, K-1>(simplex[i]). For K >= 2 that is the local vertex of simplex[i] opposite the face
+/// (the hinge's wing vertex simplex<K>(simplex[i])[local[i]] for K = 2); for K = 1 it is the shared
+/// vertex's position in edge simplex[i] (0: its tail, 1: its head).
 struct FacePair {
   int face;
   std::array<int, 2> simplex;
