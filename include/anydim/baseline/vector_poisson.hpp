@@ -117,7 +117,8 @@ struct VectorPoissonOptions {
     o.max_iterations = 500;
     return o;
   }();
-  int ghost = 0; ///< ghost layers of the returned potential
+  int ghost = 0;          ///< ghost layers of the returned potential
+  bool warm_start = true; ///< start each solve from the previous potential
 };
 
 /// What the last vector-Poisson solve did.
@@ -167,7 +168,7 @@ public:
       co.max_iterations = opt_.solver.max_iterations;
       ConjugateGradient<Operator, BlockPreconditioner> cg(Operator{vp_.get(), ws_.get()},
                                                           BlockPreconditioner{vp_.get(), &mg_, {}, {}}, co);
-      if (x_.size() != b.size()) x_.setZero(b.size());
+      if (x_.size() != b.size() || !opt_.warm_start) x_.setZero(b.size());
       const SolveReport r = cg.solve(b, x_);
       report_ = VectorPoissonReport{r.iterations, r.relative_residual, r.converged};
       timer_.add_iterations("coupled solve", r.iterations);
@@ -281,6 +282,7 @@ public:
     for (int c = 0; c < P; ++c) {
       auto s = timer_.scope("component solves");
       Vector b = Eigen::Map<const Vector>(rhs[c].data(), vp_->problem[c].size());
+      if (!opt_.warm_start) x_[c].setZero(b.size());
       const SolveReport r = solver_[c]->solve(b, x_[c]);
       report_.iterations += r.iterations;
       report_.relative_residual = std::max(report_.relative_residual, r.relative_residual);

@@ -14,9 +14,12 @@
 #include <anydim/core/errors.hpp>
 #include <anydim/grid/mac.hpp>
 
+#include <anydim/core/parallel.hpp>
+
 #include <array>
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace anydim {
 
@@ -103,22 +106,112 @@ struct FaceVelocityCheck {
 ///  * if divergence_tolerance >= 0: max |div u| <= divergence_tolerance * max|u| / h, else
 ///    input_error naming the worst cell, its divergence and the threshold (and the net flux through
 ///    the box when that is what makes the field divergent: a divergence-free field has zero net flux).
+namespace detail::cf {
+/// Per-slab partial results of the parallel input scan.
+template <int D>
+struct SlabScan {
+  double max_speed = 0, max_div = 0;
+  IVec<D> worst{};
+  bool bad = false;
+  int bad_comp = 0;
+  IVec<D> bad_face{};
+  double bad_value = 0;
+};
+
+/// One parallel pass over the face data: max |u|, the first non-finite face, and (if wanted) the
+/// largest cell divergence, parallel over slabs of the last axis.
+template <int D, class T>
+SlabScan<D> scan_faces(const FaceField<D, T>& u, bool divergence) {
+  const Lattice<D>& lat = u.lattice();
+  const int nk = lat.cells(D - 1) + 1;
+  std::vector<SlabScan<D>> part(static_cast<std::size_t>(nk));
+  const double ih = 1.0 / lat.h();
+  parallel_for(
+      0, nk,
+      [&](std::int64_t kk) {
+        const int k = static_cast<int>(kk);
+        SlabScan<D>& r = part[static_cast<std::size_t>(k)];
+        for (int a = 0; a < D; ++a) {
+          const auto& ua = normal_component(u, a);
+          if (k >= ua.extent(D - 1)) continue;
+          IVec<D> lo{}, hi = ua.extents();
+          lo[D - 1] = k;
+          hi[D - 1] = k + 1;
+          hi[0] = 1;
+          for_each_index<D>(lo, hi, [&](const IVec<D>& row) {
+            const T* p = &ua(row);
+            for (int i = 0; i < ua.extent(0); ++i) {
+              const double v = static_cast<double>(p[i]);
+              if (!std::isfinite(v) && !r.bad) {
+                r.bad = true;
+                r.bad_comp = a;
+                r.bad_face = row;
+                r.bad_face[0] = i;
+                r.bad_value = v;
+              }
+              r.max_speed = std::max(r.max_speed, std::abs(v));
+            }
+          });
+        }
+        if (!divergence || k >= lat.cells(D - 1)) return;
+        IVec<D> lo{}, hi = lat.cells();
+        lo[D - 1] = k;
+        hi[D - 1] = k + 1;
+        hi[0] = 1;
+        std::array<const T*, D> p0{}, p1{};
+        for_each_index<D>(lo, hi, [&](const IVec<D>& row) {
+          for (int a = 0; a < D; ++a) {
+            const auto& ua = normal_component(u, a);
+            IVec<D> up = row;
+            up[a] += 1;
+            p0[a] = &ua(row);
+            p1[a] = a == 0 ? p0[a] + 1 : &ua(up);
+          }
+          for (int i = 0; i < lat.cells(0); ++i) {
+            double d = 0;
+            for (int a = 0; a < D; ++a)
+              d += static_cast<double>(p1[a][i]) - static_cast<double>(p0[a][i]);
+            d = std::abs(d) * ih;
+            if (d > r.max_div) {
+              r.max_div = d;
+              r.worst = row;
+              r.worst[0] = i;
+            }
+          }
+        });
+      },
+      1);
+  SlabScan<D> out;
+  for (const auto& r : part) {
+    if (r.bad && !out.bad) {
+      out.bad = true;
+      out.bad_comp = r.bad_comp;
+      out.bad_face = r.bad_face;
+      out.bad_value = r.bad_value;
+    }
+    out.max_speed = std::max(out.max_speed, r.max_speed);
+    if (r.max_div > out.max_div) {
+      out.max_div = r.max_div;
+      out.worst = r.worst;
+    }
+  }
+  return out;
+}
+} // namespace detail::cf
+
 template <int D, class T>
 FaceVelocityCheck<D> validate_face_velocity(const FaceField<D, T>& u, const ExteriorBoundary<D>& bc,
                                             double divergence_tolerance, double wall_tolerance = 1e-12) {
   const Lattice<D>& lat = u.lattice();
   const double h = lat.h();
   FaceVelocityCheck<D> r;
-  for (int a = 0; a < D; ++a) {
-    const auto& ua = normal_component(u, a);
-    ua.for_each([&](const IVec<D>& i) {
-      const double v = static_cast<double>(ua(i));
-      if (!std::isfinite(v))
-        raise<input_error>("face velocity u_", detail::cf::axis_name(a), " at face ",
-                           detail::cf::index_string<D>(i), " is not finite (", v, ")");
-      r.max_speed = std::max(r.max_speed, std::abs(v));
-    });
-  }
+  const auto scan = detail::cf::scan_faces(u, divergence_tolerance >= 0);
+  if (scan.bad)
+    raise<input_error>("face velocity u_", detail::cf::axis_name(scan.bad_comp), " at face ",
+                       detail::cf::index_string<D>(scan.bad_face), " is not finite (", scan.bad_value, ")");
+  r.max_speed = scan.max_speed;
+  r.max_divergence = scan.max_div;
+  r.worst_cell = scan.worst;
   const double area = std::pow(h, D - 1);
   for (int a = 0; a < D; ++a) {
     const auto& ua = normal_component(u, a);
@@ -142,14 +235,6 @@ FaceVelocityCheck<D> validate_face_velocity(const FaceField<D, T>& u, const Exte
     }
   }
   if (divergence_tolerance < 0) return r;
-  const auto div = divergence(u);
-  div[0].for_each([&](const IVec<D>& i) {
-    const double v = std::abs(static_cast<double>(div[0](i)));
-    if (v > r.max_divergence) {
-      r.max_divergence = v;
-      r.worst_cell = i;
-    }
-  });
   const double threshold = divergence_tolerance * r.max_speed / h;
   if (r.max_divergence > threshold) {
     const double total = std::pow(h, D) * static_cast<double>(lat.count(all_axes<D>));

@@ -24,6 +24,7 @@ struct ProjectionOptions {
     return o;
   }();
   bool throw_on_failure = true; ///< solver_error when the pressure solve does not converge
+  bool warm_start = true;       ///< start from the previous pressure
 };
 
 /// Reusable projection for one lattice and boundary: owns the pressure problem, its multigrid
@@ -67,6 +68,7 @@ public:
     Vector b(problem_.size());
     const auto& dv = div[0];
     dv.for_each([&](const IVec<D>& i) { b[problem_.offset(i)] = -dv(i); });
+    if (!opt_.warm_start) q_.setZero(0);
     const SolveReport rep = solver_->solve(b, q_);
     if (!rep.converged && opt_.throw_on_failure)
       raise<solver_error>("PressureProjection: pressure solve did not converge (", rep.iterations,
