@@ -7,12 +7,13 @@
 //   (A x)_i = sum_a [ w_a(i) (x_i - x_{i+e_a}) + w_a(i-e_a) (x_i - x_{i-e_a}) ] + c_i x_i
 //
 // over active samples i. w_a(i) >= 0 is the weight of the link i -- i+e_a (0 = no coupling: a
-// solid face, a Neumann wall); c_i >= 0 collects Dirichlet neighbours folded into the diagonal
-// (p = 0 beyond an open wall with weight w adds w to c_i). Inactive samples are not unknowns
-// (solid cells, eliminated Dirichlet nodes): links touching them are ignored.
-// A = -(weighted Laplacian) is symmetric positive semi-definite; it is singular exactly on
-// connected components of active samples with c = 0 everywhere ("floating" components), where the
-// null space is the constant on the component (components()).
+// solid face, a Neumann wall; a cut face with open fraction f has w = f / h^2, the finite-volume
+// [div grad p] below eq. 9.9 and its 3D form with the face areas of eq. 9.10); c_i >= 0 collects Dirichlet
+// neighbours folded into the diagonal (p = 0 beyond an open wall with weight w adds w to c_i). Inactive
+// samples are not unknowns (solid cells, eliminated Dirichlet nodes): links touching them are ignored. A =
+// -(weighted Laplacian) is symmetric positive semi-definite; it is singular exactly on connected components
+// of active samples with c = 0 everywhere ("floating" components), where the null space is the constant on
+// the component (components()).
 //
 // Vectors are over the full index box (size() entries, axis 0 fastest, offset() order); entries of
 // inactive samples are ignored on input and written as 0 by apply().

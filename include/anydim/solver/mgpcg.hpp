@@ -24,6 +24,17 @@
 // Vectors (rhs and solution) are over the full index box of the problem (problem.size()
 // entries, LatticePoisson::offset order). Entries of inactive samples are ignored on input and 0
 // on output.
+//
+// Usage (nodal Dirichlet problem, e.g. the Coulomb gauge of eq. 12.7, -lap(phi) = div(psi)):
+//   auto P = LatticePoisson<3>::nodes(lattice);             // weights 1/h^2
+//   DenseVector<double> b = div_psi;                        // full node box
+//   P.eliminate_boundary([&](const IVec<3>& i) { return phi_bc(i); }, b);
+//   MultigridPCG<3> mg(P, {.tolerance = 1e-8});
+//   SolveReport rep = mg.solve(b, phi);                     // phi: warm start in, solution out
+//   // boundary nodes of phi come back 0: write phi_bc there.
+// Cell-centred pressure with cut cells (eq. 9.9-9.10): LatticePoisson<D>::cells(lattice), face
+// fractions / h^2 as weights(a), open walls via add_dirichlet_wall / diagonal_terms(), solid
+// cells inactive; a closed fluid region floats and is solved with zero mean pressure.
 #include <anydim/core/errors.hpp>
 #include <anydim/solver/conjugate_gradient.hpp>
 #include <anydim/solver/detail/multigrid_level.hpp>
