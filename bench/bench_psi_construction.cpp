@@ -107,7 +107,9 @@ int main(int argc, char** argv) {
   for (const int n : sizes) {
     const Lattice<3> lat({n, n, n}, 1.0 / n);
     const auto bc = ExteriorBoundary<3>::closed_box();
-    const std::string key = "n" + std::to_string(n) + "_";
+    std::string key = "n"; // (built stepwise: g++ 12 -Wrestrict false positive on operator+ chains)
+    key += std::to_string(n);
+    key += '_';
     // Inputs: divergent samples (TG + 5% noise), their projection (the divergence-free input), and
     // the next time step's projected field.
     const FaceField<3> divergent = sampled(lat, 0.05, 0.0, 1);
