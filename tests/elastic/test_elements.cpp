@@ -115,3 +115,63 @@ TEST_CASE("discrete elastic rod joint gradient and Hessian match finite differen
     CHECK(r.asymmetry < 1e-12);
   }
 }
+
+TEST_CASE("hinge and rod energies are invariant under rigid motions") {
+  std::mt19937 rng(21);
+  HingeBending hb;
+  const std::array<Vec3, 4> X{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.4, 0.9, 0.1), Vec3(0.6, -0.8, 0.2)};
+  hb.add({0, 1, 2, 3}, X, 1.7);
+  Eigen::VectorXd q(12), qr(12);
+  for (int k = 0; k < 4; ++k)
+    q.segment<3>(3 * k) = X[static_cast<std::size_t>(k)] + Vec3(0.1 * k, -0.05, 0.2 * (k % 2));
+  const Mat3 R = random_rotation(rng);
+  for (int k = 0; k < 4; ++k)
+    qr.segment<3>(3 * k) = R * q.segment<3>(3 * k) + Vec3(3, 1, -2);
+  LocalEnergy<12> a, b;
+  const EvalRequest req{EvalOrder::value, HessianProjection::none};
+  hb.evaluate(0, Configuration(q, DofLayout{4, 0}), req, a);
+  hb.evaluate(0, Configuration(qr, DofLayout{4, 0}), req, b);
+  CHECK(std::abs(a.value - b.value) <= 1e-12 * a.value);
+  // rod joint: rotating positions AND the stored frames (the state) leaves the energy unchanged
+  const std::array<Vec3, 3> Y{Vec3(0, 0, 0), Vec3(1, 0.1, 0), Vec3(1.8, 0.5, 0.3)};
+  RodFrames frames;
+  frames.add_edge(0, 1, Y[0], Y[1], Vec3(0, 0, 1));
+  frames.add_edge(1, 2, Y[1], Y[2], Vec3(0.2, 0.1, 1));
+  DofLayout layout{3, 2};
+  DiscreteElasticRod der(layout);
+  der.add({0, 1, 2}, {0, 1}, frames, Y, {0.0, 0.3}, Eigen::Matrix2d::Identity(), 0.8);
+  Eigen::VectorXd p(11), pr(11);
+  for (int k = 0; k < 3; ++k)
+    p.segment<3>(3 * k) = Y[static_cast<std::size_t>(k)] + Vec3(0.05 * k, 0.1, -0.07 * k);
+  p[9] = 0.4;
+  p[10] = -0.2;
+  pr = p;
+  for (int k = 0; k < 3; ++k)
+    pr.segment<3>(3 * k) = R * p.segment<3>(3 * k) + Vec3(-1, 2, 0.5);
+  LocalEnergy<11> c1, c2;
+  der.evaluate(0, Configuration(p, layout, &frames), req, c1);
+  RodFrames rotated = frames;
+  rotated.rotate(R);
+  der.evaluate(0, Configuration(pr, layout, &rotated), req, c2);
+  CHECK(std::abs(c1.value - c2.value) <= 1e-12 * c1.value);
+}
+
+TEST_CASE("dual numbers: exact second derivatives of elementary functions") {
+  using D = Dual<2>;
+  const D x = D::variable(0.7, 0), y = D::variable(-1.3, 1);
+  const D f = sin(x) * exp(y) + atan2(y, x) / sqrt(x * x + y * y) - log(x) * pow(x, 3.0);
+  // reference: hand derivatives evaluated in double
+  const double X = 0.7, Y = -1.3, r2 = X * X + Y * Y, r = std::sqrt(r2), at = std::atan2(Y, X);
+  const double fx = std::cos(X) * std::exp(Y) + (-Y / r2) / r - at * X / (r2 * r) - (1.0 / X) * X * X * X -
+                    std::log(X) * 3 * X * X;
+  CHECK(f.d(0) == doctest::Approx(fx).epsilon(1e-13));
+  // second derivative d2f/dx2 via a central difference of the exact first derivative (h = 1e-5:
+  // error ~1e-10 relative)
+  auto dfx = [](double a, double b) {
+    const D xa = D::variable(a, 0), yb = D::variable(b, 1);
+    return (sin(xa) * exp(yb) + atan2(yb, xa) / sqrt(xa * xa + yb * yb) - log(xa) * pow(xa, 3.0)).d(0);
+  };
+  const double h = 1e-5;
+  CHECK(f.dd(0, 0) == doctest::Approx((dfx(X + h, Y) - dfx(X - h, Y)) / (2 * h)).epsilon(1e-8));
+  CHECK(f.dd(0, 1) == doctest::Approx((dfx(X, Y + h) - dfx(X, Y - h)) / (2 * h)).epsilon(1e-8));
+}

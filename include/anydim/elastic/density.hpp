@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 namespace anydim {
@@ -73,6 +74,15 @@ struct RodStretch {
       out.dP = ks * (ff + (eps / l) * (Mat3::Identity() - ff));
     }
   }
+  /// PSD projection in closed form: the eigenvalues of dP are k_s (along F) and k_s eps/|F|
+  /// (twice, across), so only the transverse part can be negative (a compressed edge).
+  void project(const DeformationGradient<1>& F, HessianProjection p, DensityDerivatives<1>& out) const {
+    const double l = F.norm(), eps = l - 1.0;
+    if (p == HessianProjection::none || eps >= 0.0) return;
+    const Vec3 f = F.col(0) / l;
+    const Mat3 ff = f * f.transpose();
+    out.dP = ks * (ff + (p == HessianProjection::clamp ? 0.0 : -eps / l) * (Mat3::Identity() - ff));
+  }
   [[nodiscard]] bool admissible(const DeformationGradient<1>& F) const { return F.norm() > 0.0; }
 };
 
@@ -124,6 +134,27 @@ struct StVK {
             out.dP(r, c) = v;
           }
       }
+  }
+  /// PSD projection by the structure of dP = J^T C J + I_3 (x) S (Psi is quadratic in G with a
+  /// PSD elasticity tensor C for nu > -1, so J^T C J >= 0): the stress term's eigenvalues are those
+  /// of S, and only it is projected (S -> S+ for clamp, |S| for absolute). Exact whenever the
+  /// element is not in compression (S >= 0); a K x K eigenproblem instead of a 3K x 3K one.
+  void project(const DeformationGradient<K>& F, HessianProjection p, DensityDerivatives<K>& out) const {
+    if (p == HessianProjection::none) return;
+    using MatK = Eigen::Matrix<double, K, K>;
+    const MatK G = 0.5 * (F.transpose() * F - MatK::Identity());
+    const MatK S = 2.0 * mu * G + lambda * G.trace() * MatK::Identity();
+    Eigen::SelfAdjointEigenSolver<MatK> es;
+    es.computeDirect(S);
+    if (es.eigenvalues().minCoeff() >= 0.0) return;
+    Eigen::Matrix<double, K, 1> lam = es.eigenvalues();
+    for (int k = 0; k < K; ++k)
+      lam[k] = lam[k] >= 0.0 ? lam[k] : (p == HessianProjection::clamp ? 0.0 : -lam[k]);
+    const MatK dS = es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose() - S;
+    for (int l = 0; l < K; ++l)
+      for (int j = 0; j < K; ++j)
+        for (int i = 0; i < 3; ++i)
+          out.dP(i + 3 * j, i + 3 * l) += dS(j, l);
   }
   [[nodiscard]] bool admissible(const DeformationGradient<K>&) const { return true; }
 };

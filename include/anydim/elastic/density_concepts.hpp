@@ -1,6 +1,7 @@
 #pragma once
 // The hyperelastic energy density concept of the single simplex element (DESIGN 1.6).
 #include <anydim/core/dimension.hpp>
+#include <anydim/elastic/projection.hpp>
 
 #include <concepts>
 #include <Eigen/Core>
@@ -25,6 +26,15 @@ concept HyperelasticDensity = SimplexDimension<K> && std::copy_constructible<D> 
   { d.energy(F) } -> std::convertible_to<double>;
   d.derivatives(F, hessian, out);
   { d.admissible(F) } -> std::same_as<bool>;
+};
+
+/// A density that projects its own dP to PSD (cheaper than the generic eigendecomposition, e.g.
+/// StVK clamps only its stress term). Optional: SimplexEnergy falls back to project_psd otherwise.
+template <class D, int K>
+concept SelfProjectingDensity = HyperelasticDensity<D, K> &&
+    requires(const D& d, const Eigen::Matrix<double, 3, K>& F, DensityDerivatives<K>& out,
+             HessianProjection p) {
+  d.project(F, p, out);
 };
 
 } // namespace anydim

@@ -8,7 +8,9 @@
 //   g_m = vol sum_j c_mj P_{:,j},   H_{(m,a),(n,b)} = vol sum_{j,l} c_mj c_nl dP_{(a,j),(b,l)}.
 // K = 1 is rod stretching (eq. 4.3), K = 2 Gingold's membrane (eq. 4.11), K = 3 StVK (eq. 4.10).
 // For isotropic densities Psi(F Q^T) = Psi(F), so using R instead of Dr changes nothing; PSD
-// projection is done on dP (3K x 3K, F-space), which makes vol B^T dP B PSD as well.
+// projection is done on dP (3K x 3K, F-space), which makes vol B^T dP B PSD as well: by the
+// density itself when it knows a cheaper exact structure (SelfProjectingDensity: RodStretch,
+// StVK), by a 3K x 3K eigendecomposition otherwise.
 #include <anydim/core/dimension.hpp>
 #include <anydim/core/errors.hpp>
 #include <anydim/core/vec.hpp>
@@ -134,7 +136,10 @@ public:
     for (int m = 0; m <= K; ++m)
       out.gradient.template segment<3>(3 * m) = vol * (d.P * cm.row(m).transpose());
     if (req.hessian()) {
-      project_psd<3 * K>(d.dP, req.projection);
+      if constexpr (SelfProjectingDensity<Density, K>)
+        e.density.project(F, req.projection, d);
+      else
+        project_psd<3 * K>(d.dP, req.projection);
       // H_(m,a),(n,b) = vol sum_{j,l} c_mj c_nl dP_(a+3j, b+3l): first contract over l, then over j.
       Eigen::Matrix<double, 3 * K, stencil_dofs> T; // T_(a,j),(n,b) = sum_l dP_(a,j),(b,l) c_nl
       for (int n = 0; n <= K; ++n) {

@@ -1,0 +1,151 @@
+// Single-type elastic scenes sized like the components of thesis Table 6.1: a 200-edge rod, an
+// umbrella-sized shell (64 x 48 cells: 3185 vertices, 6144 triangles; the umbrella has 3168 and
+// 6144) and a 600-tet solid. Implicit Euler (eq. 4.2) with Newton, one step per frame at 24 frames/s
+// of simulated time. Per frame: wall time, Newton iterations, share of the linear solves and of the
+// assembly; CHOLMOD (supernodal LLT) against Jacobi-preconditioned CG (the thesis's choice), each
+// with its error against a converged reference run (CHOLMOD, Newton tolerance 1e-9) after the same
+// frames, as max vertex distance / model size. Target: the shell at <= 0.25 s per frame (the
+// thesis: 7.27 s per frame for the umbrella on a 2.8 GHz CPU).
+#include <anydim/elastic.hpp>
+#include <anydim/integrate.hpp>
+#include <anydim/mesh/generate.hpp>
+
+#include "harness.hpp"
+
+#include <cstdio>
+#include <string>
+
+using namespace anydim;
+
+namespace {
+
+struct RunStats {
+  double per_frame = 0, newton_per_frame = 0, linear_share = 0, assembly_share = 0, error = 0;
+  Eigen::VectorXd q;
+};
+
+template <class Parts, class Setup>
+RunStats run(const ElasticScene& scene, IntegratorOptions opt, int frames, Setup&& setup,
+             const Eigen::VectorXd* ref) {
+  auto model = build_model<Parts>(scene);
+  ImplicitEuler<decltype(model)> sim(model, opt);
+  setup(sim);
+  RunStats s;
+  long its = 0;
+  double lin = 0, asmb = 0;
+  const double total = time_call([&] {
+    for (int f = 0; f < frames; ++f) {
+      const StepReport r = sim.step();
+      its += r.newton.iterations;
+      lin += r.newton.linear_seconds;
+      asmb += r.newton.assembly_seconds;
+    }
+  });
+  s.per_frame = total / frames;
+  s.newton_per_frame = static_cast<double>(its) / frames;
+  s.linear_share = lin / total;
+  s.assembly_share = asmb / total;
+  s.q = sim.dofs().head(3 * model.layout().vertices);
+  if (ref) {
+    double e = 0;
+    for (int v = 0; v < model.layout().vertices; ++v)
+      e = std::max(e, (s.q.segment<3>(3 * v) - ref->segment<3>(3 * v)).norm());
+    s.error = e / sim.model_size();
+  }
+  return s;
+}
+
+template <class Parts, class Setup>
+void scene_rows(const std::string& name, const ElasticScene& scene, IntegratorOptions opt, int frames,
+                Setup&& setup, bench::Results& res, bench::Table& table) {
+  IntegratorOptions ro = opt;
+  ro.newton_tolerance = 1e-9;
+  ro.linear_solver = LinearSolverKind::cholmod;
+  const RunStats ref = run<Parts>(scene, ro, frames, setup, nullptr);
+  double base = 0;
+  for (LinearSolverKind k : {LinearSolverKind::cholmod, LinearSolverKind::cg}) {
+    IntegratorOptions o = opt;
+    o.linear_solver = k;
+    const RunStats s = run<Parts>(scene, o, frames, setup, &ref.q);
+    const std::string solver = (k == LinearSolverKind::cholmod && !has_cholmod) ? "ldlt" : to_string(k);
+    if (k == LinearSolverKind::cholmod) base = s.per_frame;
+    const std::string key = name + "_" + solver;
+    res.set(key + "_s_per_frame", s.per_frame);
+    res.set(key + "_frames_per_s", 1.0 / s.per_frame);
+    res.set(key + "_newton_per_frame", s.newton_per_frame);
+    res.set(key + "_linear_share", s.linear_share);
+    res.set(key + "_assembly_share", s.assembly_share);
+    res.set(key + "_rel_error_vs_reference", s.error);
+    res.set(key + "_time_ratio_vs_direct", s.per_frame / base);
+    table.row({name, solver, bench::fmt(s.per_frame, "%.4f"), bench::fmt(1.0 / s.per_frame, "%.2f"),
+               bench::fmt(s.per_frame / base, "%.2f"), bench::fmt(s.newton_per_frame, "%.1f"),
+               bench::fmt(100 * s.linear_share, "%.0f%%"), bench::fmt(100 * s.assembly_share, "%.0f%%"),
+               bench::fmt(s.error, "%.2e")});
+  }
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  bench::Args args(argc, argv, "bench_elastic");
+  bench::Results res(args);
+  bench::Table table({"scene", "solver", "s/frame", "frames/s", "x direct", "Newton/frame", "linear",
+                      "assembly", "err vs ref"});
+  IntegratorOptions opt;
+  opt.dt = 1.0 / 24.0;
+  opt.newton_tolerance = 1e-5;
+  opt.mass_damping = 0.5;
+  {
+    // 200-edge rod clamped at one end, swinging down under gravity
+    SimplicialComplex c = make_polyline_rod([] {
+      std::vector<Vec3> p;
+      for (int k = 0; k <= 200; ++k)
+        p.emplace_back(k / 200.0, 0.0, 0.0);
+      return p;
+    }());
+    ElasticScene s = scene_from_mesh(c);
+    s.rod_materials[0].young = 1e7;
+    s.rod_materials[0].cross_section = {0.005, 0.005};
+    scene_rows<RodParts>(
+        "rod200", s, opt, args.quick ? 4 : 24,
+        [](auto& sim) {
+          sim.pin_vertex(0);
+          sim.pin_vertex(1);
+          sim.pin_angle(0);
+        },
+        res, table);
+  }
+  {
+    // umbrella-sized shell (3185 vertices, 6144 triangles) hanging from two corners
+    SimplicialComplex c = make_rectangle_shell(1.0, 0.75, 64, 48);
+    ElasticScene s = scene_from_mesh(c);
+    s.shell_materials[0] = ShellMaterial{1e7, 0.3, 1e-3, 500.0, 1.0};
+    scene_rows<ShellParts>(
+        "shell6144", s, opt, args.quick ? 1 : 4,
+        [](auto& sim) {
+          sim.pin_vertex(0);
+          sim.pin_vertex(64);
+        },
+        res, table);
+  }
+  {
+    // 600-tet block falling onto the ground
+    SimplicialComplex c = make_box_solid(Vec3(-0.1, -0.1, 0.05), Vec3(0.1, 0.1, 0.21), {5, 5, 4});
+    ElasticScene s = scene_from_mesh(c);
+    s.solid_materials[0] = SolidMaterial{5e4, 0.3, 500.0};
+    IntegratorOptions o = opt;
+    o.ground = GroundPlane{};
+    scene_rows<SolidParts>(
+        "solid600", s, o, args.quick ? 4 : 24, [](auto&) {}, res, table);
+  }
+  table.print();
+  const double shell =
+      res.get(std::string("shell6144_") + (has_cholmod ? "cholmod" : "ldlt") + "_s_per_frame");
+  std::printf("umbrella-sized shell: %.3f s per frame (target 0.25 s; thesis 7.27 s): %s\n", shell,
+              shell <= 0.25 ? "met" : "missed");
+  res.set("shell_target_s_per_frame", 0.25);
+  res.set("shell_thesis_s_per_frame", 7.27);
+  res.set("shell_speedup_vs_thesis", 7.27 / shell);
+  res.write();
+  return 0;
+}
