@@ -135,7 +135,7 @@ TEST_CASE_TEMPLATE("MultigridPCG iteration counts are resolution independent, pl
   };
   // Multigrid: the V-cycle reduces the error by a mesh-independent factor, so the iteration
   // count at 1e-6 may differ by a few between resolutions (bound: 3; measured 0-2), and stays
-  // small (<= 15; measured 8-11).
+  // small (<= 15; measured 7-9).
   for (const bool sphere : {false, true}) {
     CAPTURE(sphere);
     const int ic =
@@ -146,7 +146,7 @@ TEST_CASE_TEMPLATE("MultigridPCG iteration counts are resolution independent, pl
     CHECK(ifn <= 15);
   }
   // Plain CG needs O(sqrt(kappa)) = O(n) iterations: doubling n should roughly double them
-  // (bound: ratio >= 1.6).
+  // (bound: ratio >= 1.6; measured 1.95-1.98).
   const int n1 = D == 2 ? 64 : 16;
   const int c1 = iterations(open_box(n1), false), c2 = iterations(open_box(2 * n1), false);
   INFO("CG iterations " << c1 << " -> " << c2);
