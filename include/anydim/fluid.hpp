@@ -4,6 +4,7 @@
 #include <anydim/fluid/advection.hpp>
 #include <anydim/fluid/extrapolation.hpp>
 #include <anydim/fluid/forces.hpp>
+#include <anydim/fluid/interpolant_builder.hpp>
 #include <anydim/fluid/projection.hpp>
 #include <anydim/fluid/smoke_solver.hpp>
 #include <anydim/fluid/stage_report.hpp>

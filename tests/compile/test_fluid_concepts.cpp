@@ -1,5 +1,6 @@
 // Positive and negative concept checks of the fluid module and its solids: compiling is passing.
 #include <anydim/fluid.hpp>
+#include <anydim/fluid/curlflow_interpolation.hpp>
 #include <anydim/grid/cut_cell.hpp>
 #include <anydim/grid/level_set.hpp>
 #include <anydim/grid/level_set_mesh.hpp>
@@ -54,3 +55,15 @@ static_assert(std::is_constructible_v<SmokeSolver<2>, SmokeConfig<2>, Sphere<2>>
 static_assert(std::is_constructible_v<SmokeSolver<3>, SmokeConfig<3>, Union<Box<3>, Sphere<3>>>);
 static_assert(!std::is_constructible_v<SmokeSolver<3>, SmokeConfig<3>, Sphere<2>>);
 static_assert(!std::is_constructible_v<SmokeSolver<2>, SmokeConfig<2>, GradientNotDistance>);
+
+// InterpolantBuilder: the direct interpolant, Curl-Flow, lambdas; near misses.
+static_assert(InterpolantBuilder<DirectInterpolation, 2> && InterpolantBuilder<DirectInterpolation, 3>);
+static_assert(InterpolantBuilder<CurlFlowInterpolation<2, 2>, 2> &&
+              InterpolantBuilder<CurlFlowInterpolation<3, 2>, 3>);
+static_assert(!InterpolantBuilder<CurlFlowInterpolation<3, 2>, 2>);
+struct ReturnsAVelocity {
+  Vec2 operator()(const InterpolantContext<2>&) const { return Vec2::Zero(); }
+};
+static_assert(!InterpolantBuilder<ReturnsAVelocity, 2>);
+inline auto lambda_builder = [](const InterpolantContext<3>& c) { return MacMultilinear<3>(c.velocity); };
+static_assert(InterpolantBuilder<decltype(lambda_builder), 3>);

@@ -24,6 +24,7 @@
 #include <anydim/fluid/advection.hpp>
 #include <anydim/fluid/extrapolation.hpp>
 #include <anydim/fluid/forces.hpp>
+#include <anydim/fluid/interpolant_builder.hpp>
 #include <anydim/fluid/projection.hpp>
 #include <anydim/grid/level_set.hpp>
 #include <anydim/particles/collision.hpp>
@@ -75,35 +76,6 @@ struct SmokeConfig {
   std::vector<ForceCallback<D>> forces;
 };
 
-/// What an interpolant builder gets: the projected (discretely divergence-free) face velocities and
-/// everything around them. Curl-Flow consumes face_fluxes() (W u: the fluxes through partial faces).
-template <int D>
-struct InterpolantContext {
-  const FaceField<D>& velocity;     ///< projected, extrapolated into solids
-  const FaceField<D>& face_weights; ///< W (floored face fractions) used by the projection
-  const CutCellGeometry<D>& geometry;
-  const ExteriorBoundary<D>& walls;
-  const NodeLevelSet<D>* solid; ///< nullptr without a solid
-  StageTimer& timer;            ///< time "psi construction" here
-  double time;
-  /// Cut-cell fluxes per unit full face area, W u: discretely divergence free in the uniform sense
-  /// (eq. 10.1) -- the "stretched" velocities of §12.2.1.
-  [[nodiscard]] FaceField<D> face_fluxes() const {
-    FaceField<D> f = velocity;
-    for (int c = 0; c < FaceField<D>::components; ++c)
-      f[c].for_each([&](const IVec<D>& i) { f[c](i) *= face_weights[c](i); });
-    return f;
-  }
-};
-
-/// The direct interpolant (staggered multilinear, the thesis's baseline): builds nothing.
-struct DirectInterpolation {
-  template <int D>
-  MacMultilinear<D> operator()(const InterpolantContext<D>& c) const {
-    return MacMultilinear<D>(c.velocity);
-  }
-};
-
 /// What one step did.
 template <int D>
 struct StepReport {
@@ -143,7 +115,7 @@ public:
   /// Throws input_error for a bad dt; step_error / solver_error when a stage fails (the state is
   /// then the one after the last completed stage).
   template <class Builder = DirectInterpolation>
-  StepReport<D> step(double dt, Builder&& build = {}) {
+  requires InterpolantBuilder<Builder, D> StepReport<D> step(double dt, Builder&& build = {}) {
     if (!(dt > 0.0) || !std::isfinite(dt)) raise<input_error>("SmokeSolver::step: dt = ", dt, " (need > 0)");
     StepReport<D> rep;
     rep.emitted = emit(dt);
@@ -227,7 +199,8 @@ public:
   /// Builds the interpolant from the projected velocities and advects the particles through it
   /// (Algorithm 1, lines 4-8). Skipped (with "psi construction") when there are no active particles.
   template <class Builder = DirectInterpolation>
-  ParticleStageReport advect_particles(double dt, Builder&& build = {}) {
+  requires InterpolantBuilder<Builder, D> ParticleStageReport advect_particles(double dt,
+                                                                               Builder&& build = {}) {
     ParticleStageReport rep;
     if (particles_.count(ParticleState::active) == 0) {
       timer_.skip("psi construction");
