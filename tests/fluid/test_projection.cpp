@@ -189,3 +189,38 @@ TEST_CASE_TEMPLATE("bad projection input raises typed errors naming the problem"
   normal_component(u, 0)(mid) = std::numeric_limits<double>::quiet_NaN();
   CHECK_THROWS_AS(P.project(u, p, 0.1), input_error);
 }
+
+TEST_CASE_TEMPLATE("projection with fractions down to 1e-12 and a solid thinner than a cell stays finite", T,
+                   Dim<2>, Dim<3>) {
+  constexpr int D = T::value;
+  const auto lat = anydim::test::box_lattice<D>(D == 2 ? 24 : 10);
+  // Level set of a sphere whose nodal values near the surface are pushed to +-1e-12: face fractions
+  // of order 1e-12 (below the 1e-6 floor: closed) next to ordinary cut faces.
+  auto ls0 = NodeLevelSet<D>::sample(lat, sphere_solid<D>());
+  NodeField<D> phi = ls0.nodes();
+  phi[0].for_each([&](const IVec<D>& i) {
+    if (std::abs(phi[0](i)) < 0.3 * lat.h()) phi[0](i) = phi[0](i) > 0 ? 1e-12 : -1e-12;
+  });
+  const NodeLevelSet<D> ls(phi);
+  // ... and a plate 0.2 h thick through one layer of nodes.
+  Vec<D> lo = Vec<D>::Constant(0.1), hi = Vec<D>::Constant(0.9);
+  lo[D - 1] = 0.75 * 1.0 - 0.1 * lat.h();
+  hi[D - 1] = 0.75 * 1.0 + 0.1 * lat.h();
+  const auto plate = NodeLevelSet<D>::sample(lat, Box<D>(lo, hi));
+  for (const auto* l : {&ls, &plate}) {
+    const CutCellGeometry<D> g(*l);
+    auto walls = ExteriorBoundary<D>::closed_box();
+    walls.set(D - 1, 1, WallType::open);
+    CutCellProjection<D> P(g, walls);
+    auto u = random_velocity<D>(lat, 9);
+    CellField<D> p(lat);
+    const auto rep = P.project(u, p, 0.01);
+    CHECK(rep.solve.converged);
+    bool finite = true;
+    for (int c = 0; c < FaceField<D>::components; ++c)
+      u[c].for_each([&](const IVec<D>& i) { finite = finite && std::isfinite(u[c](i)); });
+    p[0].for_each([&](const IVec<D>& i) { finite = finite && std::isfinite(p[0](i)); });
+    CHECK(finite);
+    CHECK(cut_cell_divergence<D>(u, g)[0].max_abs() <= rep.divergence_bound * (1.0 + 1e-9));
+  }
+}
