@@ -18,6 +18,7 @@
 
 #include "harness.hpp"
 
+#include <chrono>
 #include <fstream>
 #include <random>
 
@@ -113,19 +114,17 @@ std::vector<Vec<D>> ramp_points(int count, double h, unsigned seed) {
   return p;
 }
 
+/// One timed pass over the points (seconds).
 template <class F, class Pts>
-double ns_per_query(const F& f, const Pts& pts, int reps, bool jacobian) {
-  double sink = 0;
-  const double t = bench::best_of(reps, [&] {
-    if (jacobian)
-      for (const auto& x : pts)
-        sink += f.jacobian(x)(0, 0) + f.velocity(x)[0];
-    else
-      for (const auto& x : pts)
-        sink += f.velocity(x)[0];
-  });
-  if (sink == 0.123456789) std::puts("");
-  return 1e9 * t / double(pts.size());
+double pass(const F& f, const Pts& pts, bool jacobian, double& sink) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (jacobian)
+    for (const auto& x : pts)
+      sink += f.jacobian(x)(0, 0) + f.velocity(x)[0];
+  else
+    for (const auto& x : pts)
+      sink += f.velocity(x)[0];
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 struct CostRow {
@@ -137,7 +136,7 @@ template <int D>
 void cost_table(const bench::Args& args, bench::Results& res, std::vector<CostRow>& rows) {
   const int n = D == 2 ? 128 : 32;
   const Data<D> d = make_data<D>(n, 0);
-  const int npts = args.quick ? 20000 : (D == 2 ? 400000 : 200000);
+  const int npts = args.quick ? 20000 : (D == 2 ? 200000 : 100000);
   const auto pts = random_points<D>(npts, 0.0, 1.0, 3);
   const auto rpts = ramp_points<D>(npts, d.lat.h(), 4);
   const MacMultilinear<D> ml(d.u);
@@ -146,22 +145,30 @@ void cost_table(const bench::Args& args, bench::Results& res, std::vector<CostRo
   const CurlFlow<D, 2> c2(d.psi);
   const CurlFlow<D, 3> c3(d.psi);
   const std::string dim = std::to_string(D) + "D";
-  auto add = [&](const std::string& name, const auto& f) {
-    CostRow r{dim,
-              name,
-              ns_per_query(f, pts, args.reps, false),
-              ns_per_query(f, rpts, args.reps, false),
-              ns_per_query(f, pts, args.reps, true) - 0.0,
-              linf_error<D>(f, n, 0)};
-    rows.push_back(r);
+  const std::size_t first = rows.size();
+  for (const char* m : {"multilinear", "monotone cubic", "Curl-Flow N=1", "Curl-Flow N=2", "Curl-Flow N=3"})
+    rows.push_back(CostRow{dim, m, 1e300, 1e300, 1e300, 0});
+  // Rounds interleave the interpolants (best of each), so load changes on a shared machine hit all
+  // of them alike and the ratios stay meaningful.
+  double sink = 0;
+  const int rounds = std::max(3, 2 * args.reps);
+  auto each = [&](auto&& g) {
+    g(rows[first + 0], ml);
+    g(rows[first + 1], mc);
+    g(rows[first + 2], c1);
+    g(rows[first + 3], c2);
+    g(rows[first + 4], c3);
   };
-  add("multilinear", ml);
-  add("monotone cubic", mc);
-  add("Curl-Flow N=1", c1);
-  add("Curl-Flow N=2", c2);
-  add("Curl-Flow N=3", c3);
-  const double base = rows[rows.size() - 5].ns;
-  for (std::size_t k = rows.size() - 5; k < rows.size(); ++k) {
+  for (int r = 0; r < rounds; ++r)
+    each([&](CostRow& row, const auto& f) {
+      row.ns = std::min(row.ns, 1e9 * pass(f, pts, false, sink) / npts);
+      row.ns_ramp = std::min(row.ns_ramp, 1e9 * pass(f, rpts, false, sink) / npts);
+      row.ns_jac = std::min(row.ns_jac, 1e9 * pass(f, pts, true, sink) / npts);
+    });
+  each([&](CostRow& row, const auto& f) { row.err = linf_error<D>(f, n, 0); });
+  if (sink == 0.123456789) std::puts("");
+  const double base = rows[first].ns;
+  for (std::size_t k = first; k < rows.size(); ++k) {
     auto& r = rows[k];
     std::string key = dim + "_" + r.method;
     for (auto& ch : key)
@@ -190,7 +197,8 @@ void convergence(const std::vector<int>& sizes, int field, bench::Results& res, 
     std::vector<std::string> row{
         std::to_string(D) + "D f" + std::to_string(field) + " N=" + std::to_string(N), std::to_string(n)};
     for (int m = 0; m < 4; ++m) {
-      const std::string order = k ? bench::fmt(std::log2(prev[m] / e[m]), "%.3f") : "-";
+      const std::string order =
+          k ? bench::fmt(std::log(prev[m] / e[m]) / std::log(double(n) / sizes[k - 1]), "%.3f") : "-";
       row.push_back(bench::fmt(e[m], "%.3e") + " (" + order + ")");
     }
     row.push_back(bench::fmt(e[1] / e[0], "%.3f"));
@@ -203,8 +211,9 @@ void convergence(const std::vector<int>& sizes, int field, bench::Results& res, 
     res.set(key + "curlflow_quadratic_ghosts_linf", e[3]);
     res.set(key + "ratio_curlflow_over_multilinear", e[1] / e[0]);
     if (k) {
-      res.set(key + "order_multilinear", std::log2(prev[0] / e[0]));
-      res.set(key + "order_curlflow", std::log2(prev[1] / e[1]));
+      const double lr = std::log(double(n) / sizes[k - 1]);
+      res.set(key + "order_multilinear", std::log(prev[0] / e[0]) / lr);
+      res.set(key + "order_curlflow", std::log(prev[1] / e[1]) / lr);
     }
     prev = e;
   }

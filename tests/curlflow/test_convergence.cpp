@@ -45,8 +45,9 @@ Errors errors_at(int n) {
   project_divergence_free(u, bc, po);
   const CurlFlow<D, 2> cf(reconstruct<D>(u, bc, 1e-12));
   const MacMultilinear<D> ml(u);
-  // Fine points: s x s (x s) per cell at the same relative positions for every n, walls included.
-  const int s = D == 2 ? 4 : 2;
+  // Fine points: s^D per cell at the same relative positions for every n (corners, edge midpoints,
+  // centres), walls included -- the multilinear error peaks at the cell-centre midpoints.
+  const int s = 2;
   IVec<D> pc{};
   pc.fill(n * s + 1);
   Errors e;
