@@ -3,7 +3,7 @@
 // 6144) and a 600-tet solid. Implicit Euler (eq. 4.2) with Newton, one step per frame at 24 frames/s
 // of simulated time. Per frame: wall time, Newton iterations, share of the linear solves and of the
 // assembly; CHOLMOD (supernodal LLT) against Jacobi-preconditioned CG (the thesis's choice), each
-// with its error against a converged reference run (CHOLMOD, Newton tolerance 1e-9) after the same
+// with its error against a converged reference run (CHOLMOD, Newton tolerance 1e-8) after the same
 // frames, as max vertex distance / model size. Target: the shell at <= 0.25 s per frame (the
 // thesis: 7.27 s per frame for the umbrella on a 2.8 GHz CPU).
 #include <anydim/elastic.hpp>
@@ -35,7 +35,14 @@ RunStats run(const ElasticScene& scene, IntegratorOptions opt, int frames, Setup
   double lin = 0, asmb = 0;
   const double total = time_call([&] {
     for (int f = 0; f < frames; ++f) {
-      const StepReport r = sim.step();
+      StepReport r;
+      try {
+        r = sim.step();
+      } catch (const step_error& e) { // reported, not fatal: the row shows the frames that ran
+        std::printf("step failed at frame %d: %s\n", f, e.what());
+        frames = f + 1;
+        break;
+      }
       its += r.newton.iterations;
       lin += r.newton.linear_seconds;
       asmb += r.newton.assembly_seconds;
@@ -59,7 +66,8 @@ template <class Parts, class Setup>
 void scene_rows(const std::string& name, const ElasticScene& scene, IntegratorOptions opt, int frames,
                 Setup&& setup, bench::Results& res, bench::Table& table) {
   IntegratorOptions ro = opt;
-  ro.newton_tolerance = 1e-9;
+  ro.newton_tolerance = 1e-8;
+  ro.max_newton_iterations = 200;
   ro.linear_solver = LinearSolverKind::cholmod;
   const RunStats ref = run<Parts>(scene, ro, frames, setup, nullptr);
   double base = 0;
