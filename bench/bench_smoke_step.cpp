@@ -44,7 +44,7 @@ struct Outcome {
 template <class Builder>
 Outcome run(int n, int warmup, int steps, Builder&& build) {
   SmokeSolver<3> s(config(n), Sphere<3>(Vec3(0.5, 0.5, 0.55), 0.18));
-  const double dt = 1.0 / n; // one cell per step at the inflow speed (particles substep at h / 2)
+  const double dt = 1.0 / 64; // the same physical time at every n (one 64^3 cell per step at the inflow speed)
   for (int k = 0; k < warmup; ++k)
     s.step(dt, build);
   const auto before_counters = s.collisions();
