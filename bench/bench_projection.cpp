@@ -4,7 +4,7 @@
 // relative residual ||b - A x|| / ||b|| = 1e-8.
 //
 // Scenes (3D, unit box of n^3 cells, top wall open so the matrix is definite for IC): "empty" and
-// "sphere" (radius 0.25 off-centre: cut cells with fractions down to the 1e-6 floor). The right-hand
+// "sphere" (radius 0.25 off-centre: cut cells with fractions down to the 1e-3 floor). The right-hand
 // side is the cut-cell flux sum of a random face velocity (a hard, all-frequency case). Columns:
 // setup (hierarchy / factorization), solve, iterations, achieved relative residual and the max
 // cut-cell divergence |r_i| / h after the solve -- time and error side by side.

@@ -195,7 +195,7 @@ TEST_CASE_TEMPLATE("projection with fractions down to 1e-12 and a solid thinner 
   constexpr int D = T::value;
   const auto lat = anydim::test::box_lattice<D>(D == 2 ? 24 : 10);
   // Level set of a sphere whose nodal values near the surface are pushed to +-1e-12: face fractions
-  // of order 1e-12 (below the 1e-6 floor: closed) next to ordinary cut faces.
+  // of order 1e-12 (below the 1e-3 floor: closed) next to ordinary cut faces.
   auto ls0 = NodeLevelSet<D>::sample(lat, sphere_solid<D>());
   NodeField<D> phi = ls0.nodes();
   phi[0].for_each([&](const IVec<D>& i) {

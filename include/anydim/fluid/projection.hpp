@@ -13,9 +13,12 @@
 // guess beats zero); the residual of
 // the solve IS the remaining discrete divergence: |div u_new|_i = |r_i| / h <= tol ||F(u)||_2 / h.
 //
-// Fraction floor. Faces with 0 < W < face_fraction_floor (default 1e-6) are treated as closed
-// (W = 0, u = 0): the flux they could carry is below 1e-6 h^{D-1} |u|, and the floor bounds the
-// ratio of the operator's coefficients (conditioning) by 1 / floor. Nothing is divided by a
+// Fraction floor. Faces with 0 < W < face_fraction_floor (default 1e-3) are treated as closed
+// (W = 0, u = 0): each carries less than 1e-3 h^{D-1} |u| of flux, a sliver below the O(h^2) error
+// of the piecewise-planar interface, and the floor bounds the ratio of the operator's coefficients
+// by 1 / floor (measured on a 128^3 sphere: 40 MGPCG iterations with floor 1e-6, 20 with 1e-3, 14
+// with 1e-2). The projected field is exactly divergence free for the floored geometry and, since
+// closed faces carry u = 0, for the raw one too. Nothing is divided by a
 // fraction. Floating components (no open wall) have the constant null space, which MultigridPCG
 // removes per component; their net prescribed wall flux must vanish (input_error otherwise).
 #include <anydim/curlflow/boundary.hpp>
@@ -40,7 +43,7 @@ struct CutCellProjectionOptions {
     o.max_iterations = 300;
     return o;
   }();
-  double face_fraction_floor = 1e-6; ///< faces with W below it are closed (see the file comment)
+  double face_fraction_floor = 1e-3; ///< faces with W below it are closed (see the file comment)
   bool throw_on_failure = true;      ///< solver_error when the solve does not converge
 };
 
