@@ -221,9 +221,9 @@ public:
       s = Field<D>(lat, all_axes<D>, 0, 0.0);
   }
 
-  /// Fractions and solid faces of the solid {phi <= 0} (see the file comment).
-  explicit CutCellGeometry(const NodeLevelSet<D>& ls)
-      : lat_(ls.lattice()), W_(lat_), L_(lat_), V_(lat_), level_set_(&ls) {
+  /// Fractions and solid faces of the solid {phi <= 0} (see the file comment). Keeps no reference
+  /// to the level set.
+  explicit CutCellGeometry(const NodeLevelSet<D>& ls) : lat_(ls.lattice()), W_(lat_), L_(lat_), V_(lat_) {
     const Field<D>& phi = ls.values();
     for (int c = 0; c < FaceField<D>::components; ++c) {
       auto& w = W_[c];
@@ -256,8 +256,6 @@ public:
 
   [[nodiscard]] const Lattice<D>& lattice() const { return lat_; }
   [[nodiscard]] bool has_solid() const { return has_solid_; }
-  /// The level set this geometry was built from (nullptr for the all-fluid geometry).
-  [[nodiscard]] const NodeLevelSet<D>* level_set() const { return level_set_; }
 
   /// Fluid area fraction of every face (edge-length fraction in 2D), in [0, 1].
   [[nodiscard]] const FaceField<D>& face_fractions() const { return W_; }
@@ -307,7 +305,6 @@ private:
   Form<D, 1> L_;
   CellField<D> V_;
   std::array<Field<D>, D> As_{};
-  const NodeLevelSet<D>* level_set_ = nullptr;
   bool has_solid_ = true;
 };
 
