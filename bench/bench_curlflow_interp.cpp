@@ -18,6 +18,7 @@
 
 #include "harness.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <random>
@@ -118,18 +119,19 @@ std::vector<Vec<D>> ramp_points(int count, double h, unsigned seed) {
 template <class F, class Pts>
 double pass(const F& f, const Pts& pts, bool jacobian, double& sink) {
   const auto t0 = std::chrono::steady_clock::now();
+  // Every component is consumed (sum): no interpolant gets away with computing only one.
   if (jacobian)
     for (const auto& x : pts)
-      sink += f.jacobian(x)(0, 0) + f.velocity(x)[0];
+      sink += f.jacobian(x).sum() + f.velocity(x).sum();
   else
     for (const auto& x : pts)
-      sink += f.velocity(x)[0];
+      sink += f.velocity(x).sum();
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 struct CostRow {
   std::string dim, method;
-  double ns = 0, ns_ramp = 0, ns_jac = 0, err = 0;
+  double ns = 0, ns_sorted = 0, ns_ramp = 0, ns_jac = 0, err = 0;
 };
 
 template <int D>
@@ -139,6 +141,17 @@ void cost_table(const bench::Args& args, bench::Results& res, std::vector<CostRo
   const int npts = args.quick ? 20000 : (D == 2 ? 200000 : 100000);
   const auto pts = random_points<D>(npts, 0.0, 1.0, 3);
   const auto rpts = ramp_points<D>(npts, d.lat.h(), 4);
+  // The same points sorted by cell: the coherent access of particles traced in cell order.
+  auto spts = pts;
+  std::sort(spts.begin(), spts.end(), [&](const Vec<D>& p, const Vec<D>& q) {
+    auto key = [&](const Vec<D>& x) {
+      long k = 0;
+      for (int a = D - 1; a >= 0; --a)
+        k = k * n + std::min(n - 1, static_cast<int>(x[a] * n));
+      return k;
+    };
+    return key(p) < key(q);
+  });
   const MacMultilinear<D> ml(d.u);
   const MonotoneCubic<D> mc(d.u);
   const CurlFlow<D, 1> c1(d.psi);
@@ -147,7 +160,7 @@ void cost_table(const bench::Args& args, bench::Results& res, std::vector<CostRo
   const std::string dim = std::to_string(D) + "D";
   const std::size_t first = rows.size();
   for (const char* m : {"multilinear", "monotone cubic", "Curl-Flow N=1", "Curl-Flow N=2", "Curl-Flow N=3"})
-    rows.push_back(CostRow{dim, m, 1e300, 1e300, 1e300, 0});
+    rows.push_back(CostRow{dim, m, 1e300, 1e300, 1e300, 1e300, 0});
   // Rounds interleave the interpolants (best of each), so load changes on a shared machine hit all
   // of them alike and the ratios stay meaningful.
   double sink = 0;
@@ -162,6 +175,7 @@ void cost_table(const bench::Args& args, bench::Results& res, std::vector<CostRo
   for (int r = 0; r < rounds; ++r)
     each([&](CostRow& row, const auto& f) {
       row.ns = std::min(row.ns, 1e9 * pass(f, pts, false, sink) / npts);
+      row.ns_sorted = std::min(row.ns_sorted, 1e9 * pass(f, spts, false, sink) / npts);
       row.ns_ramp = std::min(row.ns_ramp, 1e9 * pass(f, rpts, false, sink) / npts);
       row.ns_jac = std::min(row.ns_jac, 1e9 * pass(f, pts, true, sink) / npts);
     });
@@ -174,6 +188,8 @@ void cost_table(const bench::Args& args, bench::Results& res, std::vector<CostRo
     for (auto& ch : key)
       if (ch == ' ' || ch == '=') ch = '_';
     res.set(key + "_ns_per_query", r.ns);
+    res.set(key + "_ns_per_query_cell_order", r.ns_sorted);
+    res.set(key + "_ratio_vs_multilinear_cell_order", r.ns_sorted / rows[first].ns_sorted);
     res.set(key + "_ns_per_query_ramp_zone", r.ns_ramp);
     res.set(key + "_ns_per_query_with_jacobian", r.ns_jac);
     res.set(key + "_ratio_vs_multilinear", r.ns / base);
@@ -228,12 +244,14 @@ int main(int argc, char** argv) {
   std::vector<CostRow> rows;
   cost_table<2>(args, res, rows);
   cost_table<3>(args, res, rows);
-  bench::Table cost({"dim", "interpolant", "ns/query", "x multilinear", "ns/query in ramp zone",
-                     "ns/query vel+Jacobian", "Linf err (2D 128^2, 3D 32^3)"});
+  bench::Table cost({"dim", "interpolant", "ns/query random", "x multilinear", "ns/query cell order",
+                     "x multilinear", "ns/query in ramp zone", "ns/query vel+Jacobian",
+                     "Linf err (2D 128^2, 3D 32^3)"});
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    const double base = rows[k - k % 5].ns;
+    const auto& b = rows[k - k % 5];
     cost.row({rows[k].dim, rows[k].method, bench::fmt(rows[k].ns, "%.1f"),
-              bench::fmt(rows[k].ns / base, "%.2f"), bench::fmt(rows[k].ns_ramp, "%.1f"),
+              bench::fmt(rows[k].ns / b.ns, "%.2f"), bench::fmt(rows[k].ns_sorted, "%.1f"),
+              bench::fmt(rows[k].ns_sorted / b.ns_sorted, "%.2f"), bench::fmt(rows[k].ns_ramp, "%.1f"),
               bench::fmt(rows[k].ns_jac, "%.1f"), bench::fmt(rows[k].err, "%.3e")});
   }
   cost.print();
@@ -251,11 +269,14 @@ int main(int argc, char** argv) {
 
   const auto csv = args.file("curlflow_interp.csv");
   std::ofstream f(csv);
-  f << "dim,interpolant,ns_per_query,ratio_vs_multilinear,ns_per_query_ramp_zone,ns_per_query_with_jacobian,"
-       "linf_error\n";
-  for (std::size_t k = 0; k < rows.size(); ++k)
-    f << rows[k].dim << ',' << rows[k].method << ',' << rows[k].ns << ',' << rows[k].ns / rows[k - k % 5].ns
-      << ',' << rows[k].ns_ramp << ',' << rows[k].ns_jac << ',' << rows[k].err << '\n';
+  f << "dim,interpolant,ns_per_query,ratio_vs_multilinear,ns_per_query_cell_order,ratio_cell_order,"
+       "ns_per_query_ramp_zone,ns_per_query_with_jacobian,linf_error\n";
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const auto& b = rows[k - k % 5];
+    f << rows[k].dim << ',' << rows[k].method << ',' << rows[k].ns << ',' << rows[k].ns / b.ns << ','
+      << rows[k].ns_sorted << ',' << rows[k].ns_sorted / b.ns_sorted << ',' << rows[k].ns_ramp << ','
+      << rows[k].ns_jac << ',' << rows[k].err << '\n';
+  }
   std::printf("wrote %s\n", csv.string().c_str());
   res.write();
   return 0;

@@ -219,6 +219,11 @@ private:
     for (int c = 0; c < components; ++c)
       for (int a = 0; a < D; ++a)
         stride_[c][a] = psi_[c].stride(a);
+    // Ramp-zone thresholds in grid coordinates (-1 / n + 1: the wall is not ramped).
+    for (int a = 0; a < D; ++a) {
+      ramp_lo_[a] = ramped_[a][0] ? d0_ / lat.h() : -1.0;
+      ramp_hi_[a] = ramped_[a][1] ? lat.cells(a) - d0_ / lat.h() : lat.cells(a) + 1.0;
+    }
   }
 
   template <int Order>
@@ -226,8 +231,8 @@ private:
     const Lattice<D>& lat = psi_.lattice();
     const double ih = 1.0 / lat.h();
     ax.ramp = 0;
-    std::array<double, D> tx{};
-    std::array<bool, D> top{};
+    std::array<double, D> tx;
+    std::array<bool, D> top;
     for (int a = 0; a < D; ++a) {
       const double n = lat.cells(a);
       const double t = std::clamp((x[a] - lat.origin()[a]) * ih, 0.0, n); // grid coordinate
@@ -236,9 +241,11 @@ private:
       detail::cf::axis_weights<N, Order>(ax.node[a], t, top[a]);
       if constexpr (D == 3)
         detail::cf::axis_weights<N - 1, std::max(Order - 1, 0)>(ax.stag[a], t - 0.5, top[a]);
-      const int side = t <= n - t ? 0 : 1;
-      const double dist = std::min(t, n - t) * lat.h();
-      if (!(dist < d0_) || !ramped_[a][side]) continue;
+      // Ramp zone of the nearer wall: t < r0 (low) or t > n - r0 (high), r0 = d0 / h.
+      const bool low = t <= n - t;
+      if (low ? !(t < ramp_lo_[a]) : !(t > ramp_hi_[a])) continue;
+      const int side = low ? 0 : 1;
+      const double dist = (low ? t : n - t) * lat.h();
       ax.ramp |= 1u << a;
       const double tw = side == 0 ? 0.0 : n;
       const bool left = side == 1;
@@ -259,22 +266,25 @@ private:
       }
   }
 
-  template <IVec<D> R, std::size_t S>
+  template <IVec<D> R, int Order, std::size_t S>
   static Jet jet_from(const std::array<double, S>& C, double ih) {
     Jet j;
     j.v = C[0];
-    for (int b = 0; b < D; ++b) {
-      const int sb = detail::cf::stride_of<D>(R, b);
-      if (R[b] >= 2) j.g[b] = C[sb] * ih;
-      for (int c = b; c < D; ++c) {
-        const int sc = detail::cf::stride_of<D>(R, c);
-        double h2 = 0;
-        if (b == c) {
-          if (R[b] >= 3) h2 = C[2 * sb] * ih * ih;
-        } else if (R[b] >= 2 && R[c] >= 2) {
-          h2 = C[sb + sc] * ih * ih;
+    for (int b = 0; b < D; ++b)
+      j.g[b] = R[b] >= 2 ? C[detail::cf::stride_of<D>(R, b)] * ih : 0.0;
+    if constexpr (Order >= 2) {
+      for (int b = 0; b < D; ++b) {
+        const int sb = detail::cf::stride_of<D>(R, b);
+        for (int c = b; c < D; ++c) {
+          const int sc = detail::cf::stride_of<D>(R, c);
+          double h2 = 0;
+          if (b == c) {
+            if (R[b] >= 3) h2 = C[2 * sb] * ih * ih;
+          } else if (R[b] >= 2 && R[c] >= 2) {
+            h2 = C[sb + sc] * ih * ih;
+          }
+          j.H[b][c] = j.H[c][b] = h2;
         }
-        j.H[b][c] = j.H[c][b] = h2;
       }
     }
     return j;
@@ -295,7 +305,7 @@ private:
       base[a] = w[a]->base;
     }
     assert(f.in_range(base));
-    Jet out = jet_from<R>(Con::run(f.data() + f.offset(base), stride_[c], w), ih);
+    Jet out = jet_from<R, Order>(Con::run(f.data() + f.offset(base), stride_[c], w), ih);
     const unsigned walls = ax.ramp & ~T; // walls that ramp this (tangential) component
     if (walls == 0) return out;
     for (unsigned A = walls; A != 0; A = (A - 1) & walls) {
@@ -310,19 +320,24 @@ private:
         bt[a] = wt[a]->base;
       }
       assert(f.in_range(bg) && f.in_range(bt));
-      Jet g = jet_from<R>(Con::run(f.data() + f.offset(bg), stride_[c], wg), ih);
-      const Jet t = jet_from<R>(ConT::run(f.data() + f.offset(bt), stride_[c], wt), ih);
+      Jet g = jet_from<R, Order>(Con::run(f.data() + f.offset(bg), stride_[c], wg), ih);
+      const Jet t = jet_from<R, Order>(ConT::run(f.data() + f.offset(bt), stride_[c], wt), ih);
       // g = (psi - psi_t)(cp_A(x)): constant along the axes in A.
       g.v -= t.v;
       for (int b = 0; b < D; ++b) {
         const bool bA = (A >> b) & 1u;
         g.g[b] = bA ? 0.0 : g.g[b] - t.g[b];
-        for (int e = 0; e < D; ++e)
-          g.H[b][e] = (bA || ((A >> e) & 1u)) ? 0.0 : g.H[b][e] - t.H[b][e];
+        if constexpr (Order >= 2)
+          for (int e = 0; e < D; ++e)
+            g.H[b][e] = (bA || ((A >> e) & 1u)) ? 0.0 : g.H[b][e] - t.H[b][e];
       }
       // beta_A = prod_{a in A} beta_a(x_a) and its derivatives.
       Jet be;
       be.v = 1.0;
+      be.g.fill(0.0);
+      if constexpr (Order >= 2)
+        for (auto& row : be.H)
+          row.fill(0.0);
       for (int a = 0; a < D; ++a)
         if ((A >> a) & 1u) be.v *= ax.beta[a];
       if constexpr (Order >= 1) {
@@ -411,6 +426,7 @@ private:
   double d0_ = 0.0;
   std::array<std::array<bool, 2>, D> ramped_{};
   std::array<std::array<std::int64_t, D>, components> stride_{};
+  std::array<double, D> ramp_lo_{}, ramp_hi_{};
 };
 
 } // namespace anydim
