@@ -133,6 +133,10 @@ public:
     if (n_active > 0) solver_ = std::make_unique<MultigridPCG<D>>(problem_, opt_.solver);
   }
 
+  /// The projection refers to the geometry: a temporary would dangle.
+  CutCellProjection(CutCellGeometry<D>&&, const ExteriorBoundary<D>&, const WallVelocities<D>& = {},
+                    CutCellProjectionOptions = {}) = delete;
+
   [[nodiscard]] const LatticePoisson<D>& problem() const { return problem_; }
   /// The face fractions the projection uses (the geometry's, floored; see the file comment).
   [[nodiscard]] const FaceField<D>& face_weights() const { return W_; }
