@@ -38,6 +38,7 @@
 // Samples beyond the walls come from ghost layers (curlflow/extrapolate.hpp: odd reflection through
 // the wall sample by default, which keeps the wall value exact). Queries outside the box are evaluated at the
 // nearest box point (clamped).
+#include <anydim/baseline/curl_noise_concepts.hpp>
 #include <anydim/baseline/ramp.hpp>
 #include <anydim/core/velocity_field.hpp>
 #include <anydim/curlflow/boundary.hpp>
@@ -119,6 +120,19 @@ public:
     Potential p;
     eval<0>(x, &p, nullptr, nullptr);
     return p;
+  }
+
+  /// Value, gradient and Hessian of every component of psi'(x) (what the solid ramp of
+  /// curlflow/solid_ramp.hpp composes with; Hessians are exactly symmetric).
+  [[nodiscard]] PotentialJet<D> potential_jet(const Vec<D>& x) const {
+    Axes ax;
+    prepare<2>(x, ax);
+    PotentialJet<D> out;
+    [&]<std::size_t... C>(std::index_sequence<C...>) {
+      ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), 2>(ax))), ...);
+    }
+    (std::make_index_sequence<components>{});
+    return out;
   }
 
   /// True when x is closer than d0 to a ramped wall (the query then pays for the correction).
@@ -223,6 +237,15 @@ private:
     for (int a = 0; a < D; ++a) {
       ramp_lo_[a] = ramped_[a][0] ? d0_ / lat.h() : -1.0;
       ramp_hi_[a] = ramped_[a][1] ? lat.cells(a) - d0_ / lat.h() : lat.cells(a) + 1.0;
+    }
+  }
+
+  static void store_jet(PotentialJet<D>& out, int c, const Jet& j) {
+    out.value[c] = j.v;
+    for (int b = 0; b < D; ++b) {
+      out.gradient(c, b) = j.g[b];
+      for (int e = 0; e < D; ++e)
+        out.hessian[static_cast<std::size_t>(c)](b, e) = j.H[b][e];
     }
   }
 

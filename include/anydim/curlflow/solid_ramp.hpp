@@ -1,0 +1,244 @@
+#pragma once
+// Exact solid boundaries by additive ramping (thesis eq. 11.8, 12.12-12.13, §11.2.3, §12.3.2;
+// DESIGN 1.5), one code path over D, for ANY ambient potential: Curl-Flow's interpolated potential
+// (SolidCurlFlow<D, N>, which keeps Curl-Flow's own exact exterior walls) or a procedural Curl-Noise
+// potential (baseline/curl_noise.hpp).
+//
+//   psi''(x) = psi(x) - beta(x) g(cp(x)),   g = psi - psi_t,   beta = 1 - alpha,  alpha = Ramp(d(x) / d0)
+//
+// with cp the closest point on the SolidBoundary (curlflow/solid_boundary.hpp), d = |x - cp(x)| and
+// psi_t the barycentric interpolant of the solid-vertex potentials y of eq. 12.11
+// (curlflow/solid_potential.hpp: constant per polygon in 2D, zero normal curl per triangle in 3D),
+// computed once from the ambient potential at the vertices. On the surface beta = 1 and psi'' = psi_t,
+// so the normal velocity there is the normal curl of psi_t: exactly zero.
+//
+// Analytic derivatives (eq. 12.13 generalized to the Jacobian). Within one closest-feature region
+// cp is affine with symmetric Jacobian P (solid_boundary.hpp), so with G the ambient jet at cp
+//   grad (g o cp) = P^T grad psi(cp) - grad (psi_t o cp),  Hess (g o cp) = P Hess psi(cp) P
+// (psi_t o cp is affine), grad d = n = (x - cp) / d,  Hess d = (I - P - n n^T) / d,
+//   grad beta = -Ramp'(r) n / d0,  Hess beta = -Ramp''(r) n n^T / d0^2 - Ramp'(r) Hess d / d0,
+// and the product rule gives the Hessian of psi'' -- symmetric by construction (and symmetrized), so
+// the analytic divergence trace(J) of u = curl psi'' vanishes to round-off everywhere, ramp zones and
+// sharp corners included. Across region switches (the medial planes of edges and corners, and where
+// the closest simplex changes) the velocity may jump, as the thesis notes; it stays divergence free
+// on either side. For d below 1e-14 d0 (a query ON the surface) n is the simplex normal and Hess d = 0.
+//
+// Cost: a query whose bucket lists no simplex, or whose closest point is farther than d0, costs one
+// ambient evaluation (DESIGN 1.9); a query in the ramp zone costs two ambient evaluations (x, cp)
+// and the closest-point search. Queries are clamped to the domain box (as CurlFlow does).
+//
+// Near a box wall that a solid touches, the wall and the solid ramps overlap: the solid surface
+// stays exact (the solid correction is applied last), the wall is exact outside the solid's ramp zone.
+#include <anydim/baseline/curl_noise_concepts.hpp>
+#include <anydim/baseline/curl_noise_ramp.hpp>
+#include <anydim/baseline/ramp.hpp>
+#include <anydim/core/velocity_field.hpp>
+#include <anydim/curlflow/interpolant.hpp>
+#include <anydim/curlflow/solid_boundary.hpp>
+#include <anydim/curlflow/solid_potential.hpp>
+
+#include <memory>
+#include <utility>
+
+namespace anydim {
+
+/// Curl-Flow's continuous (wall-ramped) potential as a PotentialFunction.
+template <int D, int N, RampFunction Ramp = DefaultRamp<D>>
+struct CurlFlowPotential {
+  static constexpr int dimension = D;
+  CurlFlow<D, N, Ramp> flow;
+  [[nodiscard]] PotentialJet<D> potential(const Vec<D>& x) const { return flow.potential_jet(x); }
+};
+
+struct SolidRampOptions {
+  double influence_radius = 0.0; ///< d0; 0 means one cell width of the domain lattice (the thesis's h)
+  SolidPotentialOptions kkt{};
+};
+
+/// u = curl psi'' of an ambient potential P with exact solid boundaries (see the file comment).
+/// Models VelocityFieldWithJacobian and PotentialFunction.
+template <PotentialFunction P, RampFunction Ramp = DefaultRamp<P::dimension>>
+class AdditiveSolidRamp {
+public:
+  static constexpr int dimension = P::dimension;
+  static constexpr int D = dimension;
+  static constexpr int C = potential_components<D>;
+  using Jacobian = Eigen::Matrix<double, D, D>;
+  using ramp_type = Ramp;
+  struct Sample {
+    Vec<D> velocity;
+    Jacobian jacobian;
+  };
+
+  /// Solves eq. 12.11 for the vertex potentials from the ambient potential. domain: the box queries
+  /// are clamped to and the lattice of the closest-point buckets. Throws input_error for a
+  /// non-positive d0 or non-finite ambient values at the vertices.
+  AdditiveSolidRamp(P ambient, SolidBoundary<D> solids, const Lattice<D>& domain,
+                    SolidRampOptions options = {})
+      : amb_(std::move(ambient)), solids_(std::make_shared<const SolidBoundary<D>>(std::move(solids))),
+        lat_(domain), opt_(options) {
+    d0_ = opt_.influence_radius > 0.0 ? opt_.influence_radius : lat_.h();
+    if (!(d0_ > 0.0) || !std::isfinite(d0_))
+      raise<input_error>("AdditiveSolidRamp: influence radius ", d0_, " must be positive and finite");
+    prox_ = std::make_shared<const SolidProximity<D>>(*solids_, lat_, d0_);
+    Eigen::VectorXd amb(static_cast<Eigen::Index>(solids_->vertex_count()) * C);
+    for (std::size_t v = 0; v < solids_->vertex_count(); ++v) {
+      const PotentialJet<D> j = amb_.potential(clamp(solids_->vertex(v)));
+      for (int c = 0; c < C; ++c)
+        amb[static_cast<Eigen::Index>(v) * C + c] = j.value[c];
+    }
+    y_ = solid_vertex_potentials<D>(*solids_, amb, &report_, opt_.kkt);
+  }
+
+  /// The ramped potential psi'' and its derivatives.
+  [[nodiscard]] PotentialJet<D> potential(const Vec<D>& x0) const {
+    const Vec<D> x = clamp(x0);
+    PotentialJet<D> a = amb_.potential(x);
+    if (!prox_->near(x)) return a;
+    const ClosestPoint<D> cp = prox_->closest(x);
+    if (!cp.found() || !(cp.distance < d0_)) return a;
+    correct(x, cp, a);
+    return a;
+  }
+  [[nodiscard]] Vec<D> velocity(const Vec<D>& x) const { return curl_of<D>(potential(x)); }
+  [[nodiscard]] Jacobian jacobian(const Vec<D>& x) const { return curl_jacobian_of<D>(potential(x)); }
+  [[nodiscard]] Sample sample(const Vec<D>& x) const {
+    const PotentialJet<D> j = potential(x);
+    return Sample{curl_of<D>(j), curl_jacobian_of<D>(j)};
+  }
+  /// The unramped (ambient) field's velocity, for comparisons.
+  [[nodiscard]] Vec<D> ambient_velocity(const Vec<D>& x) const {
+    return curl_of<D>(amb_.potential(clamp(x)));
+  }
+
+  /// True when x is closer than d0 to a solid (the query pays for the correction).
+  [[nodiscard]] bool in_ramp_zone(const Vec<D>& x0) const {
+    const Vec<D> x = clamp(x0);
+    if (!prox_->near(x)) return false;
+    const ClosestPoint<D> cp = prox_->closest(x);
+    return cp.found() && cp.distance < d0_;
+  }
+  /// psi_t at the closest point (for tests and plots).
+  [[nodiscard]] Vec<C> target(const ClosestPoint<D>& cp) const {
+    Vec<C> t = Vec<C>::Zero();
+    const auto& S = solids_->simplex(static_cast<std::size_t>(cp.simplex));
+    for (int k = 0; k < D; ++k)
+      for (int c = 0; c < C; ++c)
+        t[c] += cp.mu[static_cast<std::size_t>(k)] *
+                y_[static_cast<Eigen::Index>(S[static_cast<std::size_t>(k)]) * C + c];
+    return t;
+  }
+
+  [[nodiscard]] const P& ambient() const { return amb_; }
+  [[nodiscard]] const SolidBoundary<D>& boundary() const { return *solids_; }
+  [[nodiscard]] const SolidProximity<D>& proximity() const { return *prox_; }
+  [[nodiscard]] const Eigen::VectorXd& vertex_potentials() const { return y_; }
+  [[nodiscard]] const SolidPotentialReport& report() const { return report_; }
+  [[nodiscard]] double influence_radius() const { return d0_; }
+  [[nodiscard]] const Lattice<D>& domain() const { return lat_; }
+
+private:
+  [[nodiscard]] Vec<D> clamp(const Vec<D>& x) const {
+    Vec<D> y = x;
+    const Vec<D> lo = lat_.origin(), hi = lat_.upper();
+    for (int a = 0; a < D; ++a)
+      y[a] = std::clamp(x[a], lo[a], hi[a]);
+    return y;
+  }
+
+  void correct(const Vec<D>& x, const ClosestPoint<D>& cp, PotentialJet<D>& a) const {
+    using Mat = Eigen::Matrix<double, D, D>;
+    const Mat& Pm = cp.projector;
+    const PotentialJet<D> G = amb_.potential(cp.point);
+    // Target psi_t o cp: value and (constant) gradient within the region.
+    const auto& S = solids_->simplex(static_cast<std::size_t>(cp.simplex));
+    Vec<C> tv = Vec<C>::Zero();
+    Eigen::Matrix<double, C, D> tg = Eigen::Matrix<double, C, D>::Zero();
+    for (int k = 0; k < D; ++k) {
+      const auto v = static_cast<Eigen::Index>(S[static_cast<std::size_t>(k)]);
+      for (int c = 0; c < C; ++c) {
+        const double yv = y_[v * C + c];
+        tv[c] += cp.mu[static_cast<std::size_t>(k)] * yv;
+        tg.row(c) += yv * cp.mu_gradient[static_cast<std::size_t>(k)].transpose();
+      }
+    }
+    // Distance jet.
+    const double d = cp.distance;
+    Vec<D> n;
+    Mat Hd = Mat::Zero();
+    if (d > 1e-14 * d0_) {
+      n = (x - cp.point) / d;
+      Hd = (Mat::Identity() - Pm - n * n.transpose()) / d;
+    } else {
+      n = solids_->normal(static_cast<std::size_t>(cp.simplex));
+    }
+    const double r = d / d0_;
+    const double beta = 1.0 - Ramp::value(r);
+    const double r1 = Ramp::derivative(r) / d0_, r2 = Ramp::second_derivative(r) / (d0_ * d0_);
+    const Vec<D> gb = -r1 * n;
+    const Mat Hb = -r2 * (n * n.transpose()) - r1 * Hd;
+    for (int c = 0; c < C; ++c) {
+      const double g = G.value[c] - tv[c];
+      const Vec<D> gg = Pm * G.gradient.row(c).transpose() - tg.row(c).transpose();
+      const Mat Hg = Pm * G.hessian[static_cast<std::size_t>(c)] * Pm;
+      a.value[c] -= beta * g;
+      a.gradient.row(c) -= (g * gb + beta * gg).transpose();
+      Mat H = a.hessian[static_cast<std::size_t>(c)] -
+              (g * Hb + gg * gb.transpose() + gb * gg.transpose() + beta * Hg);
+      a.hessian[static_cast<std::size_t>(c)] = 0.5 * (H + H.transpose());
+    }
+  }
+
+  P amb_;
+  std::shared_ptr<const SolidBoundary<D>> solids_;
+  Lattice<D> lat_;
+  SolidRampOptions opt_;
+  double d0_ = 0.0;
+  std::shared_ptr<const SolidProximity<D>> prox_;
+  Eigen::VectorXd y_;
+  SolidPotentialReport report_{};
+};
+
+/// Curl-Flow with exact solid boundaries (thesis Alg. 2 line 4 and eq. 12.12): the Bridson ramp in 2D,
+/// smoothstep in 3D, for both the exterior walls and the solids by default.
+template <int D, int N, RampFunction WallRamp = DefaultRamp<D>, RampFunction SolidRamp = DefaultRamp<D>>
+using SolidCurlFlow = AdditiveSolidRamp<CurlFlowPotential<D, N, WallRamp>, SolidRamp>;
+
+/// SolidCurlFlow from a CurlFlow field and the solid surface; d0 defaults to the grid's h.
+template <class SolidRamp = void, int D, int N, RampFunction WallRamp>
+auto with_solids(CurlFlow<D, N, WallRamp> flow, SolidBoundary<D> solids, SolidRampOptions options = {}) {
+  using R = std::conditional_t<std::is_void_v<SolidRamp>, DefaultRamp<D>, SolidRamp>;
+  const Lattice<D> lat = flow.lattice();
+  return AdditiveSolidRamp<CurlFlowPotential<D, N, WallRamp>, R>(
+      CurlFlowPotential<D, N, WallRamp>{std::move(flow)}, std::move(solids), lat, options);
+}
+
+/// Unsigned distance to a SolidBoundary as a DistanceFunction (baseline/curl_noise_ramp.hpp), capped
+/// at the proximity radius (ramps are 1 beyond d0 <= radius): for the multiplicative baselines around
+/// the same solids. Refers to the proximity (keep it alive).
+template <int D>
+struct SolidDistance {
+  static constexpr int dimension = D;
+  const SolidProximity<D>* proximity = nullptr;
+  [[nodiscard]] DistanceJet<D> distance(const Vec<D>& x) const {
+    DistanceJet<D> j;
+    const ClosestPoint<D> cp = proximity->closest(x);
+    if (!cp.found() || !(cp.distance < proximity->radius())) {
+      j.value[0] = proximity->radius();
+      return j;
+    }
+    j.value[0] = cp.distance;
+    if (cp.distance > 0.0) {
+      const Vec<D> n = (x - cp.point) / cp.distance;
+      j.gradient.row(0) = n.transpose();
+      const Eigen::Matrix<double, D, D> H =
+          (Eigen::Matrix<double, D, D>::Identity() - cp.projector - n * n.transpose()) / cp.distance;
+      j.hessian[0] = 0.5 * (H + H.transpose());
+    } else {
+      j.gradient.row(0) = proximity->boundary().normal(static_cast<std::size_t>(cp.simplex)).transpose();
+    }
+    return j;
+  }
+};
+
+} // namespace anydim

@@ -1,0 +1,137 @@
+// Exact solid boundaries by additive ramping (thesis eq. 11.8, 12.11-12.13; DESIGN 1.5): zero normal
+// velocity on the solid surface and zero analytic divergence everywhere, 2D and 3D from one code path,
+// for a ball from a cut-cell flow, a rotated box (sharp corners / edges), a random star, an annulus /
+// torus (genus 1), a solid through a domain wall and a solid thinner than 0.2 h.
+#include "test_solid_support.hpp"
+
+#include <string>
+
+using namespace anydim;
+using namespace cftest;
+
+namespace {
+// Normal velocity on the surface is the normal curl of the barycentric target (the eq. 12.11
+// constraint residual, round-off) plus the ambient gradient's tangential part minus itself at cp = x
+// (cancels to round-off of the B-spline sums, ~ 1e2 eps |u|): 1e-12 relative leaves a 40x margin.
+constexpr double normal_tol = 1e-12;
+// trace(J) pairs symmetric Hessian entries with opposite signs: round-off of |J| ~ max|u| / h
+// (times the ramp's 1/d amplification next to sharp corners, which cancels as well).
+constexpr double divergence_tol = 1e-12;
+constexpr int surface_count = 10000;
+
+template <int D>
+Vec<D> centre(double x0, double y0, double z0 = 0.45) {
+  Vec<D> c;
+  c[0] = x0;
+  c[1] = y0;
+  if constexpr (D == 3) c[2] = z0;
+  return c;
+}
+
+template <class F>
+void check_exact(const F& f, const std::string& what, unsigned seed) {
+  const auto r = exactness(f, surface_count, seed);
+  INFO(what << ": normal " << r.normal << ", divergence " << r.divergence << ", KKT residual "
+            << f.report().constraint_residual << " (initial " << f.report().initial_residual << ")");
+  MESSAGE(what << " D=" << F::dimension << ": max |u.n|/max|u| = " << r.normal << ", max |div u| h/max|u| = "
+               << r.divergence << ", KKT residual " << f.report().constraint_residual << " (from "
+               << f.report().initial_residual << ", " << f.report().refinements << " passes)");
+  CHECK(r.surface_points >= surface_count);
+  CHECK(r.zone_points > surface_count / 4); // the divergence points really sample the ramp zone
+  CHECK(r.normal <= normal_tol);
+  CHECK(r.divergence <= divergence_tol);
+  CHECK(f.report().constraint_residual <= 1e-14);
+  // Without the ramp the surface is leaky: the comparison is real.
+  double leak = 0;
+  const auto pts = surface_points(f.boundary(), f.domain(), 200, seed + 1);
+  for (const auto& [p, t] : pts)
+    leak =
+        std::max(leak, std::abs(f.ambient_velocity(p).dot(f.boundary().normal(static_cast<std::size_t>(t)))));
+  CHECK(leak / r.max_speed > 1e-4);
+}
+} // namespace
+
+TEST_CASE_TEMPLATE("solid ramp: ball in a cut-cell projected flow (level-set polygon / sphere mesh)", C,
+                   Case<2>, Case<3>) {
+  constexpr int D = C::D;
+  const auto lat = box_lattice<D>(D == 2 ? 20 : 12);
+  const Vec<D> c = centre<D>(0.2, 0.35);
+  const auto cf = cut_cell_flow<D>(lat, c, 0.22, 11);
+  CurlFlow<D, 2> flow(cf.psi);
+  SolidBoundary<D> solid = [&] {
+    if constexpr (D == 2)
+      return SolidBoundary<2>::from_level_set(cf.ls); // the polygon of the cut cells (§11.2.3)
+    else
+      return round_surface<3>(c, 0.22, 32); // the original mesh, not marching cubes (§12.3.2)
+  }();
+  CHECK(solid.components() == 1);
+  const auto f = with_solids(flow, solid);
+  check_exact(f, "ball", 21);
+  // 2D: the target of a closed polygon is one constant (eq. 12.11 with segment constraints).
+  if constexpr (D == 2) {
+    const auto& y = f.vertex_potentials();
+    CHECK(y.maxCoeff() - y.minCoeff() <= 1e-14 * std::max(1.0, y.cwiseAbs().maxCoeff()));
+  }
+  // Far from the solid nothing changes.
+  const Vec<D> far = lat.origin() + Vec<D>::Constant(0.02);
+  CHECK(!f.in_ramp_zone(far));
+  CHECK((f.velocity(far) - flow.velocity(far)).norm() == 0.0);
+}
+
+TEST_CASE_TEMPLATE("solid ramp: rotated box with sharp corners and edges", C, Case<2>, Case<3>) {
+  constexpr int D = C::D;
+  const auto lat = box_lattice<D>(D == 2 ? 20 : 12);
+  Vec<D> half = Vec<D>::Constant(0.13);
+  half[0] = 0.2;
+  const auto f = with_solids(random_flow<D>(lat, 3), box_surface<D>(centre<D>(0.25, 0.4), half, 0.4));
+  check_exact(f, "box", 31);
+  // Divergence right at the corners, where the closest feature is a vertex (Hess d ~ 1/d).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  double worst = 0, umax = 0;
+  for (const auto& v : f.boundary().vertices())
+    for (int k = 0; k < 50; ++k) {
+      Vec<D> q = v;
+      for (int a = 0; a < D; ++a)
+        q[a] += 0.3 * lat.h() * U(rng) * (k < 25 ? 1e-6 : 1.0);
+      const auto s = f.sample(q);
+      worst = std::max(worst, std::abs(s.jacobian.trace()));
+      umax = std::max(umax, s.velocity.norm());
+    }
+  CHECK(worst * lat.h() / umax <= divergence_tol);
+}
+
+TEST_CASE_TEMPLATE("solid ramp: random star-shaped closed surface", C, Case<2>, Case<3>) {
+  constexpr int D = C::D;
+  const auto lat = box_lattice<D>(D == 2 ? 20 : 12);
+  const auto f = with_solids(random_flow<D>(lat, 4),
+                             round_surface<D>(centre<D>(0.25, 0.4), 0.2, D == 2 ? 60 : 24, 0.3, 9));
+  check_exact(f, "star", 41);
+}
+
+TEST_CASE_TEMPLATE("solid ramp: annulus / torus (genus 1)", C, Case<2>, Case<3>) {
+  constexpr int D = C::D;
+  const auto lat = box_lattice<D>(D == 2 ? 20 : 12);
+  const auto ring = ring_surface<D>(centre<D>(0.25, 0.4), 0.22, 0.08, D == 2 ? 64 : 32);
+  CHECK(ring.components() == (D == 2 ? 2 : 1));
+  const auto f = with_solids(random_flow<D>(lat, 6), ring);
+  check_exact(f, "ring", 51);
+}
+
+TEST_CASE_TEMPLATE("solid ramp: solid through a domain wall", C, Case<2>, Case<3>) {
+  constexpr int D = C::D;
+  const auto lat = box_lattice<D>(D == 2 ? 20 : 12);
+  // Centred on the low-y wall: half of it lies outside the box; only points inside are tested.
+  Vec<D> c = centre<D>(0.25, lat.origin()[1]);
+  const auto f = with_solids(random_flow<D>(lat, 7), round_surface<D>(c, 0.2, D == 2 ? 60 : 32));
+  check_exact(f, "through wall", 61);
+}
+
+TEST_CASE_TEMPLATE("solid ramp: plate thinner than 0.2 h", C, Case<2>, Case<3>) {
+  constexpr int D = C::D;
+  const auto lat = box_lattice<D>(D == 2 ? 20 : 12);
+  Vec<D> half = Vec<D>::Constant(0.15);
+  half[1] = 0.05 * lat.h(); // thickness 0.1 h
+  const auto f = with_solids(random_flow<D>(lat, 8), box_surface<D>(centre<D>(0.25, 0.4), half, 0.3));
+  check_exact(f, "thin plate", 71);
+}
