@@ -41,26 +41,39 @@ struct Outcome {
   double total = 0.0;
 };
 
-template <class Builder>
-Outcome run(int n, int warmup, int steps, Builder&& build) {
-  SmokeSolver<3> s(config(n), Sphere<3>(Vec3(0.5, 0.5, 0.55), 0.18));
-  const double dt = 1.0 / 64; // the same physical time at every n (one 64^3 cell per step at the inflow speed)
-  for (int k = 0; k < warmup; ++k)
-    s.step(dt, build);
-  const auto before_counters = s.collisions();
-  s.timer().clear();
-  Outcome o;
-  for (int k = 0; k < steps; ++k) {
-    const auto rep = s.step(dt, build);
-    o.max_div = std::max(o.max_div, rep.projection.max_divergence);
+/// Runs the direct and the Curl-Flow simulation step-interleaved (direct step k, then Curl-Flow
+/// step k), so machine noise hits both runs alike and the per-stage ratios stay meaningful on a
+/// busy machine (the stages both runs share -- sources, forces, projection, advection -- then
+/// measure ~1.0, which is the check that the comparison is fair).
+template <class BuilderA, class BuilderB>
+std::pair<Outcome, Outcome> run_pair(int n, int warmup, int steps, BuilderA&& build_a, BuilderB&& build_b) {
+  SmokeSolver<3> sa(config(n), Sphere<3>(Vec3(0.5, 0.5, 0.55), 0.18));
+  SmokeSolver<3> sb(config(n), Sphere<3>(Vec3(0.5, 0.5, 0.55), 0.18));
+  const double dt =
+      1.0 / 64; // the same physical time at every n (one 64^3 cell per step at the inflow speed)
+  for (int k = 0; k < warmup; ++k) {
+    sa.step(dt, build_a);
+    sb.step(dt, build_b);
   }
-  o.timer = s.timer();
-  o.steps = steps;
-  o.halted = s.collisions().halted - before_counters.halted;
-  o.collisions = s.collisions().collisions - before_counters.collisions;
-  o.particles = static_cast<std::int64_t>(s.particles().size());
-  o.total = o.timer.total() / steps;
-  return o;
+  const auto before_a = sa.collisions(), before_b = sb.collisions();
+  sa.timer().clear();
+  sb.timer().clear();
+  Outcome a, b;
+  for (int k = 0; k < steps; ++k) {
+    a.max_div = std::max(a.max_div, sa.step(dt, build_a).projection.max_divergence);
+    b.max_div = std::max(b.max_div, sb.step(dt, build_b).projection.max_divergence);
+  }
+  auto finish = [&](Outcome& o, SmokeSolver<3>& s, const CollisionCounters& before) {
+    o.timer = s.timer();
+    o.steps = steps;
+    o.halted = s.collisions().halted - before.halted;
+    o.collisions = s.collisions().collisions - before.collisions;
+    o.particles = static_cast<std::int64_t>(s.particles().size());
+    o.total = o.timer.total() / steps;
+  };
+  finish(a, sa, before_a);
+  finish(b, sb, before_b);
+  return {a, b};
 }
 
 double per_step(const Outcome& o, const std::string& stage) {
@@ -80,9 +93,8 @@ int main(int argc, char** argv) {
   std::printf("3D smoke step, %d^3 cells, sphere obstacle, %d warm-up + %d measured steps\n", n, warmup,
               steps);
 
-  const Outcome direct = run(n, warmup, steps, DirectInterpolation{});
   CurlFlowInterpolation<3, 2> curl(Lattice<3>({n, n, n}, 1.0 / n), config(n).walls);
-  const Outcome cf = run(n, warmup, steps, curl);
+  const auto [direct, cf] = run_pair(n, warmup, steps, DirectInterpolation{}, curl);
 
   bench::Table t(
       {"stage", "direct s/step", "Curl-Flow s/step", "ratio (CF / direct)", "direct skipped", "CF skipped"});
