@@ -135,3 +135,98 @@ TEST_CASE_TEMPLATE("solid ramp: plate thinner than 0.2 h", C, Case<2>, Case<3>) 
   const auto f = with_solids(random_flow<D>(lat, 8), box_surface<D>(centre<D>(0.25, 0.4), half, 0.3));
   check_exact(f, "thin plate", 71);
 }
+
+TEST_CASE_TEMPLATE("solid ramp: analytic Jacobian agrees with central differences of the velocity", C,
+                   Case<2>, Case<3>) {
+  constexpr int D = C::D;
+  const auto lat = box_lattice<D>(D == 2 ? 16 : 10);
+  // Cubic Curl-Flow (C^1 velocity) so that the ambient part is smooth; a star surface with faces,
+  // edges and corners in the ramp zone.
+  const auto f = with_solids(random_flow<D, 3>(lat, 12),
+                             round_surface<D>(centre<D>(0.25, 0.4), 0.2, D == 2 ? 24 : 12, 0.2, 3));
+  const auto& prox = f.proximity();
+  std::mt19937 rng(13);
+  std::normal_distribution<double> G(0.0, 1.0);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  const double h = lat.h(), step = 1e-5 * h;
+  int tested = 0, corner_regions = 0;
+  double worst = 0, jmax = 0;
+  const auto pts = surface_points(f.boundary(), lat, 400, 17);
+  for (const auto& [p, t] : pts) {
+    Vec<D> dir;
+    for (int a = 0; a < D; ++a)
+      dir[a] = G(rng);
+    const Vec<D> x = p + (0.05 + 0.9 * U(rng)) * f.influence_radius() * dir.normalized();
+    const auto c0 = prox.closest(x);
+    if (!c0.found() || !(c0.distance < f.influence_radius())) continue;
+    // Skip points within one step of a region switch (closest simplex or face changes there).
+    bool same = true;
+    for (int a = 0; a < D && same; ++a)
+      for (double s : {-1.0, 1.0}) {
+        Vec<D> y = x;
+        y[a] += s * step;
+        const auto c1 = prox.closest(y);
+        same = same && c1.simplex == c0.simplex && c1.face == c0.face;
+      }
+    if (!same) continue;
+    ++tested;
+    corner_regions += std::popcount(c0.face) < D;
+    const auto J = f.jacobian(x);
+    Eigen::Matrix<double, D, D> Jfd;
+    for (int a = 0; a < D; ++a) {
+      Vec<D> y0 = x, y1 = x;
+      y0[a] -= step;
+      y1[a] += step;
+      Jfd.col(a) = (f.velocity(y1) - f.velocity(y0)) / (2 * step);
+    }
+    worst = std::max(worst, (J - Jfd).cwiseAbs().maxCoeff());
+    jmax = std::max(jmax, J.cwiseAbs().maxCoeff());
+  }
+  MESSAGE("D=" << D << ": " << tested << " points (" << corner_regions
+               << " in edge/vertex regions), max |J - J_fd| / max|J| = " << worst / jmax);
+  CHECK(tested > 200);
+  CHECK(corner_regions > 10);
+  // Central differences: truncation step^2 |u'''| ~ 1e-10 |J| (u varies on the scale h), round-off
+  // eps |u| / step ~ 1e-11 |J| h / h; 1e-6 leaves room for the 1/d growth near corners.
+  CHECK(worst <= 1e-6 * jmax);
+}
+
+TEST_CASE_TEMPLATE(
+    "solid ramp: CurlFlow::potential_jet is the full jet (curl = velocity, Hessian = d gradient)", C, Case<2>,
+    Case<3>) {
+  constexpr int D = C::D;
+  const auto lat = box_lattice<D>(8);
+  const auto flow = random_flow<D, 3>(lat, 12);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  double wu = 0, wj = 0, wh = 0, um = 0, hm = 0;
+  const double step = 1e-6;
+  for (int k = 0; k < 100; ++k) {
+    Vec<D> x = lat.origin();
+    for (int a = 0; a < D; ++a)
+      x[a] += U(rng) * (lat.upper()[a] - lat.origin()[a]);
+    const auto pj = flow.potential_jet(x);
+    wu = std::max(wu, (curl_of<D>(pj) - flow.velocity(x)).norm());
+    wj = std::max(wj, (curl_jacobian_of<D>(pj) - flow.jacobian(x)).cwiseAbs().maxCoeff());
+    um = std::max(um, flow.velocity(x).norm());
+    for (int a = 0; a < D; ++a) {
+      Vec<D> y0 = x, y1 = x;
+      y0[a] -= step;
+      y1[a] += step;
+      const auto g =
+          ((flow.potential_jet(y1).gradient - flow.potential_jet(y0).gradient) / (2 * step)).eval();
+      for (int c = 0; c < potential_components<D>; ++c) {
+        wh = std::max(
+            wh,
+            (g.row(c).transpose() - pj.hessian[static_cast<std::size_t>(c)].col(a)).cwiseAbs().maxCoeff());
+        hm = std::max(hm, pj.hessian[static_cast<std::size_t>(c)].cwiseAbs().maxCoeff());
+      }
+    }
+  }
+  // Same sums as velocity() / jacobian(): equal to round-off (32 eps of the scale).
+  CHECK(wu <= 32 * eps * um);
+  CHECK(wj <= 32 * eps * hm);
+  // Every Hessian entry (own-axis second derivatives included, which the curl never uses but the
+  // solid ramp's P Hess P does): central differences, truncation ~ step^2, round-off eps/step.
+  CHECK(wh <= 1e-6 * hm);
+}

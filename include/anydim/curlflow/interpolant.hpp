@@ -126,10 +126,10 @@ public:
   /// curlflow/solid_ramp.hpp composes with; Hessians are exactly symmetric).
   [[nodiscard]] PotentialJet<D> potential_jet(const Vec<D>& x) const {
     Axes ax;
-    prepare<2>(x, ax);
+    prepare<2, true>(x, ax);
     PotentialJet<D> out;
     [&]<std::size_t... C>(std::index_sequence<C...>) {
-      ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), 2>(ax))), ...);
+      ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), 2, true>(ax))), ...);
     }
     (std::make_index_sequence<components>{});
     return out;
@@ -184,6 +184,13 @@ private:
     for (int a = 0; a < D; ++a)
       m[a] = contains(sets[c], a) ? 0 : 1;
     return m;
+  }
+  template <int Order>
+  static constexpr IVec<D> full_orders() {
+    IVec<D> r{};
+    for (int a = 0; a < D; ++a)
+      r[a] = Order + 1;
+    return r;
   }
   /// Derivative orders 0..R_a - 1 per axis: along a component's own axes one order less is needed.
   template <int c, int Order>
@@ -249,8 +256,11 @@ private:
     }
   }
 
-  template <int Order>
+  /// Full: every derivative up to Order along every axis (potential_jet); otherwise along a
+  /// component's own axes one order less, all that the curl needs.
+  template <int Order, bool Full = false>
   void prepare(const Vec<D>& x, Axes& ax) const {
+    constexpr int StagOrder = Full ? Order : std::max(Order - 1, 0);
     const Lattice<D>& lat = psi_.lattice();
     const double ih = 1.0 / lat.h();
     ax.ramp = 0;
@@ -262,8 +272,7 @@ private:
       tx[a] = t;
       top[a] = t >= n; // on the upper wall: one-sided spans from inside
       detail::cf::axis_weights<N, Order>(ax.node[a], t, top[a]);
-      if constexpr (D == 3)
-        detail::cf::axis_weights<N - 1, std::max(Order - 1, 0)>(ax.stag[a], t - 0.5, top[a]);
+      if constexpr (D == 3) detail::cf::axis_weights<N - 1, StagOrder>(ax.stag[a], t - 0.5, top[a]);
       // Ramp zone of the nearer wall: t < r0 (low) or t > n - r0 (high), r0 = d0 / h.
       const bool low = t <= n - t;
       if (low ? !(t < ramp_lo_[a]) : !(t > ramp_hi_[a])) continue;
@@ -273,8 +282,7 @@ private:
       const double tw = side == 0 ? 0.0 : n;
       const bool left = side == 1;
       detail::cf::axis_weights<N, Order>(ax.node_w[a], tw, left);
-      if constexpr (D == 3)
-        detail::cf::axis_weights<N - 1, std::max(Order - 1, 0)>(ax.stag_w[a], tw - 0.5, left);
+      if constexpr (D == 3) detail::cf::axis_weights<N - 1, StagOrder>(ax.stag_w[a], tw - 0.5, left);
       detail::cf::axis_weights<1, Order>(ax.lin_w[a], tw, left);
       detail::cf::axis_weights<0, Order>(ax.box_w[a], tw - 0.5, left);
       const double r = dist / d0_, dr = (side == 0 ? 1.0 : -1.0) / d0_; // d(r)/dx_a
@@ -313,10 +321,11 @@ private:
     return j;
   }
 
-  template <int c, int Order>
+  template <int c, int Order, bool Full = false>
   Jet component_jet(const Axes& ax) const {
     constexpr OrientationSet T = sets[c];
-    constexpr IVec<D> M = kernel_degrees<c>(), R = orders<c, Order>(), M1 = target_degrees<c>();
+    constexpr IVec<D> M = kernel_degrees<c>(), R = Full ? full_orders<Order>() : orders<c, Order>(),
+                      M1 = target_degrees<c>();
     using Con = detail::cf::Contraction<D, M, R, Cap>;
     using ConT = detail::cf::Contraction<D, M1, R, Cap>;
     const Field<D>& f = psi_[c];
