@@ -1,0 +1,238 @@
+#pragma once
+// Stencil layout and exact derivatives of an energy of two sides' frames (DESIGN 1.7).
+//
+// A connection stencil touches the shared vertices (1 or 2), each side's other vertex slots and each
+// side's rod angles, in this local order:
+//   [shared vertices | A's other vertices | B's other vertices] (3 DOFs each), [A's angles | B's angles].
+// Its energy is E(f_A, f_B) with f = (m1, m2, m3) in R^9 per side and f_A = f_A(x_A, theta_A). The
+// derivatives are taken in two exact forward-mode stages instead of one large dual number:
+//   1. each side's frame with Dual<P> (P = 3 vertex slots + angle slots of that side): the value,
+//      the 9 x P Jacobian J and the nine P x P Hessians H_k of the frame components;
+//   2. E with Dual<18> over (f_A, f_B): gradient g and Hessian G (18 x 18);
+// then  grad = J^T g,   Hess = J^T G J + sum_k g_k H_k  (chain rule, J scattered to the stencil).
+// This keeps the dual numbers small when a side has many slots (a vertex-normal one-ring) and does
+// not depend on the frames being orthonormal functions (E is differentiated as a function of 18
+// free numbers).
+#include <anydim/connect/frame.hpp>
+#include <anydim/connect/side_concepts.hpp>
+#include <anydim/core/errors.hpp>
+#include <anydim/elastic/dual.hpp>
+#include <anydim/elastic/energy_concepts.hpp>
+#include <anydim/elastic/projection.hpp>
+
+#include <array>
+#include <cstddef>
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+namespace anydim::detail {
+
+/// PSD projection of a connection stencil's Hessian (elastic/projection.hpp's rule). Large stencils
+/// (vertex-normal rings: up to 51 DOFs) go through a dynamic-size eigensolver: the same arithmetic
+/// without instantiating a fixed-size solver per stencil size.
+template <int N>
+void project_stencil_hessian(Eigen::Matrix<double, N, N>& H, HessianProjection mode) {
+  if constexpr (N <= 24) {
+    project_psd<N>(H, mode);
+  } else {
+    if (mode == HessianProjection::none) return;
+    Eigen::MatrixXd Hd = H;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hd);
+    Eigen::VectorXd lambda = es.eigenvalues();
+    bool changed = false;
+    for (int i = 0; i < lambda.size(); ++i)
+      if (lambda[i] < 0.0) {
+        lambda[i] = mode == HessianProjection::clamp ? 0.0 : -lambda[i];
+        changed = true;
+      }
+    if (changed) H = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+  }
+}
+
+/// Frame value and derivatives of one side with respect to its P local DOFs.
+template <int P>
+struct SideDerivatives {
+  Frame<double> frame;
+  Eigen::Matrix<double, 9, P> jacobian;
+  std::array<Eigen::Matrix<double, P, P>, 9> hessian;
+};
+
+template <Side S>
+inline constexpr int side_dofs = 3 * S::vertex_slots + S::angle_slots;
+
+template <Side S>
+struct SideInputs {
+  std::array<Vec3, S::vertex_slots> x;
+  std::array<double, S::angle_slots> theta;
+};
+
+template <Side S>
+SideInputs<S> gather(const S& s, const Configuration& c) {
+  SideInputs<S> in;
+  for (int k = 0; k < S::vertex_slots; ++k)
+    in.x[static_cast<std::size_t>(k)] = c.x(s.vertex(k));
+  for (int k = 0; k < S::angle_slots; ++k)
+    in.theta[static_cast<std::size_t>(k)] = c.theta(s.angle(k));
+  return in;
+}
+
+/// Stage 1: the side's frame with exact first and second derivatives (local DOF order: the vertex
+/// slots' coordinates, then the angle slots).
+template <Side S>
+void side_derivatives(const S& s, const SideInputs<S>& in, const RodFrames* frames, bool hessian,
+                      SideDerivatives<side_dofs<S>>& out) {
+  constexpr int P = side_dofs<S>;
+  using D = Dual<P>;
+  std::array<Vec3T<D>, S::vertex_slots> x;
+  std::array<D, S::angle_slots> th;
+  for (int k = 0; k < S::vertex_slots; ++k)
+    for (int j = 0; j < 3; ++j)
+      x[static_cast<std::size_t>(k)][j] = D::variable(in.x[static_cast<std::size_t>(k)][j], 3 * k + j);
+  for (int k = 0; k < S::angle_slots; ++k)
+    th[static_cast<std::size_t>(k)] =
+        D::variable(in.theta[static_cast<std::size_t>(k)], 3 * S::vertex_slots + k);
+  const Frame<D> f = s.template frame<D>(x, th, frames);
+  for (int c = 0; c < 3; ++c)
+    for (int j = 0; j < 3; ++j) {
+      const D& v = f[static_cast<std::size_t>(c)][j];
+      out.frame[static_cast<std::size_t>(c)][j] = v.value();
+      out.jacobian.row(3 * c + j) = v.gradient().transpose();
+      if (hessian) out.hessian[static_cast<std::size_t>(3 * c + j)] = v.hessian();
+    }
+}
+
+/// Layout of the stencil of two sides sharing S::shared_vertices vertices.
+template <Side A, Side B>
+struct TwoSided {
+  static_assert(A::shared_vertices == B::shared_vertices,
+                "both sides of a connection share the same simplex");
+  static constexpr int shared = A::shared_vertices;
+  static constexpr int vertices = A::vertex_slots + B::vertex_slots - shared;
+  static constexpr int angles = A::angle_slots + B::angle_slots;
+  static constexpr int dofs = 3 * vertices + angles;
+  static constexpr int pa = side_dofs<A>, pb = side_dofs<B>;
+
+  /// Local stencil DOF of side A's local DOF p (and of B's).
+  static constexpr int local_a(int p) {
+    if (p < 3 * A::vertex_slots) return p; // A's vertex slots are the first local vertices
+    return 3 * vertices + (p - 3 * A::vertex_slots);
+  }
+  static constexpr int local_b(int p) {
+    if (p < 3 * B::vertex_slots) {
+      const int slot = p / 3, coord = p % 3;
+      const int lv = slot < shared ? slot : A::vertex_slots + (slot - shared);
+      return 3 * lv + coord;
+    }
+    return 3 * vertices + A::angle_slots + (p - 3 * B::vertex_slots);
+  }
+
+  /// Global DOFs of the stencil (layout above).
+  static std::array<int, dofs> make_dofs(const A& a, const B& b, const DofLayout& L) {
+    std::array<int, dofs> d{};
+    for (int p = 0; p < 3 * A::vertex_slots; ++p)
+      d[static_cast<std::size_t>(local_a(p))] = L.vertex(a.vertex(p / 3), p % 3);
+    for (int p = 0; p < 3 * B::vertex_slots; ++p)
+      d[static_cast<std::size_t>(local_b(p))] = L.vertex(b.vertex(p / 3), p % 3);
+    for (int k = 0; k < A::angle_slots; ++k)
+      d[static_cast<std::size_t>(local_a(3 * A::vertex_slots + k))] = L.angle(a.angle(k));
+    for (int k = 0; k < B::angle_slots; ++k)
+      d[static_cast<std::size_t>(local_b(3 * B::vertex_slots + k))] = L.angle(b.angle(k));
+    return d;
+  }
+
+  /// Raises input_error unless both sides list the same shared vertices, all in range.
+  static void check(const A& a, const B& b, const DofLayout& L, const char* who) {
+    for (int k = 0; k < shared; ++k)
+      if (a.vertex(k) != b.vertex(k))
+        raise<input_error>(who, ": the sides do not share vertex slot ", k, " (", A::kind,
+                           " side has vertex ", a.vertex(k), ", ", B::kind, " side has vertex ", b.vertex(k),
+                           ")");
+    auto vcheck = [&](int v, const char* kind) {
+      if (v < 0 || v >= L.vertices)
+        raise<input_error>(who, ": ", kind, " side references vertex ", v, " (", L.vertices, " vertices)");
+    };
+    auto acheck = [&](int e, const char* kind) {
+      if (e < 0 || e >= L.angles)
+        raise<input_error>(who, ": ", kind, " side references rod edge ", e, " (", L.angles, " rod edges)");
+    };
+    for (int k = 0; k < A::vertex_slots; ++k)
+      vcheck(a.vertex(k), A::kind);
+    for (int k = 0; k < B::vertex_slots; ++k)
+      vcheck(b.vertex(k), B::kind);
+    for (int k = 0; k < A::angle_slots; ++k)
+      acheck(a.angle(k), A::kind);
+    for (int k = 0; k < B::angle_slots; ++k)
+      acheck(b.angle(k), B::kind);
+  }
+
+  /// Exact value / gradient / Hessian of E(f_A, f_B) over the stencil. `energy(fa, fb)` is a generic
+  /// callable returning T for Frame<T> arguments (T = double and Dual<18>); `sa`, `sb` orient the
+  /// frames (oriented()). Returns false when a value is not finite.
+  template <class Energy>
+  static bool evaluate(const A& a, const B& b, int sa, int sb, const Configuration& c, const EvalRequest& req,
+                       const Energy& energy, LocalEnergy<dofs>& out) {
+    const RodFrames* frames = c.frames();
+    const SideInputs<A> ia = gather(a, c);
+    const SideInputs<B> ib = gather(b, c);
+    if (!req.gradient()) {
+      const Frame<double> fa = oriented<double>(a.template frame<double>(ia.x, ia.theta, frames), sa);
+      const Frame<double> fb = oriented<double>(b.template frame<double>(ib.x, ib.theta, frames), sb);
+      out.value = energy(fa, fb);
+      return std::isfinite(out.value);
+    }
+    SideDerivatives<pa> da;
+    SideDerivatives<pb> db;
+    side_derivatives(a, ia, frames, req.hessian(), da);
+    side_derivatives(b, ib, frames, req.hessian(), db);
+    // orientation: rows of m2 and m3 change sign with s
+    auto orient = [](auto& d, int s) {
+      if (s > 0) return;
+      d.frame = oriented<double>(d.frame, s);
+      for (int r = 3; r < 9; ++r) {
+        d.jacobian.row(r) *= -1.0;
+        d.hessian[static_cast<std::size_t>(r)] *= -1.0;
+      }
+    };
+    orient(da, sa);
+    orient(db, sb);
+    using D = Dual<18>;
+    Frame<D> fa, fb;
+    for (int r = 0; r < 3; ++r)
+      for (int j = 0; j < 3; ++j) {
+        fa[static_cast<std::size_t>(r)][j] = D::variable(da.frame[static_cast<std::size_t>(r)][j], 3 * r + j);
+        fb[static_cast<std::size_t>(r)][j] =
+            D::variable(db.frame[static_cast<std::size_t>(r)][j], 9 + 3 * r + j);
+      }
+    const D E = energy(fa, fb);
+    out.value = E.value();
+    const Eigen::Matrix<double, 18, 1> g = E.gradient();
+    // J (18 x dofs): the frames' Jacobians scattered to the stencil
+    Eigen::Matrix<double, 18, dofs> J = Eigen::Matrix<double, 18, dofs>::Zero();
+    for (int p = 0; p < pa; ++p)
+      J.template block<9, 1>(0, local_a(p)) += da.jacobian.col(p);
+    for (int p = 0; p < pb; ++p)
+      J.template block<9, 1>(9, local_b(p)) += db.jacobian.col(p);
+    out.gradient = J.transpose() * g;
+    if (req.hessian()) {
+      out.hessian.noalias() = J.transpose() * E.hessian() * J;
+      Eigen::Matrix<double, pa, pa> Ha = Eigen::Matrix<double, pa, pa>::Zero();
+      Eigen::Matrix<double, pb, pb> Hb = Eigen::Matrix<double, pb, pb>::Zero();
+      for (int k = 0; k < 9; ++k) {
+        if (g[k] != 0.0) Ha += g[k] * da.hessian[static_cast<std::size_t>(k)];
+        if (g[9 + k] != 0.0) Hb += g[9 + k] * db.hessian[static_cast<std::size_t>(k)];
+      }
+      for (int p = 0; p < pa; ++p)
+        for (int q = 0; q < pa; ++q)
+          out.hessian(local_a(p), local_a(q)) += Ha(p, q);
+      for (int p = 0; p < pb; ++p)
+        for (int q = 0; q < pb; ++q)
+          out.hessian(local_b(p), local_b(q)) += Hb(p, q);
+      out.hessian = 0.5 * (out.hessian + out.hessian.transpose()).eval();
+      project_stencil_hessian(out.hessian, req.projection);
+    }
+    return std::isfinite(out.value) && out.gradient.allFinite() &&
+           (!req.hessian() || out.hessian.allFinite());
+  }
+};
+
+} // namespace anydim::detail

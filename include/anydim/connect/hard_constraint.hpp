@@ -1,0 +1,469 @@
+#pragma once
+// Hard connections (thesis eq. 5.1 and 5.6) as a Lagrange-multiplier policy of the same sides and
+// frames as the soft energies, with exact Jacobians, and a Newton solve of the KKT system.
+//
+// Point (eq. 5.1): the relative orientation Q = M^T N of the two frames must stay at its rest value
+// Q_bar. The six dot products of eq. 5.1 (the first two columns of Q) have rank 3 (a rotation has
+// three degrees of freedom), which would make the KKT matrix singular; the three independent
+// components
+//     C = vee(skew(Q Q_bar^T)) = sin(angle) * axis of the deviation rotation Q Q_bar^T
+// vanish exactly where eq. 5.1 holds (within a deviation below pi). Curve (eq. 5.6): with both third
+// directors along the shared edge only the rotation about it is free, so eq. 5.6 has rank 1 per edge
+// and C = n1 . (m2 cos(delta_bar) - m1 sin(delta_bar)) = sin(delta - delta_bar) is its minimal form.
+//
+// HardPointConstraint<A, B> / HardCurveConstraint<A, B> list constraint rows over fixed stencils
+// (the same stencils as PointConnection / CurveConnection) and evaluate C and its Jacobian by the
+// same two-stage forward mode (side frames with Dual<P>, C with Dual<18>). solve_static_hard() is a
+// Newton method on the KKT system
+//     [ H  J^T ] [dx]   [ -(grad E - f) - J^T lambda ]
+//     [ J   0  ] [dl] = [ -C                         ]
+// over the free DOFs, solved by a sparse LU factorisation (Eigen::SparseLU: the KKT matrix is
+// symmetric indefinite; a documented alternative to a CHOLMOD range-space solve), with a
+// backtracking line search on an l1 exact-penalty merit function (see the solve).
+// The Newton matrix is the exact Lagrangian Hessian (elastic Hessian unprojected, plus
+// sum_k lambda_k Hess C_k from the same dual numbers), so the iteration converges quadratically.
+// Status: static equilibria only. Using the constraints in ImplicitEuler's dynamic Newton needs a
+// hook there (constraint rows and Jacobian per iterate, the KKT solve in place of the SPD solve).
+#include <anydim/connect/detail/two_sided.hpp>
+#include <anydim/connect/frame.hpp>
+#include <anydim/connect/side_concepts.hpp>
+#include <anydim/connect/side_variants.hpp>
+#include <anydim/core/errors.hpp>
+#include <anydim/elastic/energy_concepts.hpp>
+
+#include <algorithm>
+#include <array>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+#include <vector>
+
+namespace anydim {
+
+namespace detail {
+/// Value and Jacobian (over the stencil) of an R-vector function of the two sides' frames.
+template <Side A, Side B, int R, class F>
+bool constraint_rows(const A& a, const B& b, int sa, int sb, const Configuration& c, const F& f,
+                     Eigen::Matrix<double, R, 1>& C, Eigen::Matrix<double, R, TwoSided<A, B>::dofs>& J) {
+  using L = TwoSided<A, B>;
+  const RodFrames* frames = c.frames();
+  const SideInputs<A> ia = gather(a, c);
+  const SideInputs<B> ib = gather(b, c);
+  SideDerivatives<L::pa> da;
+  SideDerivatives<L::pb> db;
+  side_derivatives(a, ia, frames, false, da);
+  side_derivatives(b, ib, frames, false, db);
+  auto orient = [](auto& d, int s) {
+    if (s > 0) return;
+    d.frame = oriented<double>(d.frame, s);
+    d.jacobian.template bottomRows<6>() *= -1.0;
+  };
+  orient(da, sa);
+  orient(db, sb);
+  using D = Dual<18>;
+  Frame<D> fa, fb;
+  for (int r = 0; r < 3; ++r)
+    for (int j = 0; j < 3; ++j) {
+      fa[static_cast<std::size_t>(r)][j] = D::variable(da.frame[static_cast<std::size_t>(r)][j], 3 * r + j);
+      fb[static_cast<std::size_t>(r)][j] =
+          D::variable(db.frame[static_cast<std::size_t>(r)][j], 9 + 3 * r + j);
+    }
+  const std::array<D, R> v = f(fa, fb);
+  Eigen::Matrix<double, 18, L::dofs> Jf = Eigen::Matrix<double, 18, L::dofs>::Zero();
+  for (int p = 0; p < L::pa; ++p)
+    Jf.template block<9, 1>(0, L::local_a(p)) += da.jacobian.col(p);
+  for (int p = 0; p < L::pb; ++p)
+    Jf.template block<9, 1>(9, L::local_b(p)) += db.jacobian.col(p);
+  for (int k = 0; k < R; ++k) {
+    C[k] = v[static_cast<std::size_t>(k)].value();
+    J.row(k) = v[static_cast<std::size_t>(k)].gradient().transpose() * Jf;
+  }
+  return C.allFinite() && J.allFinite();
+}
+} // namespace detail
+
+/// eq. 5.1 in minimal form (header comment), on the stencils of PointConnection<A, B>.
+template <PointSide A, PointSide B>
+class HardPointConstraint {
+  using Layout = detail::TwoSided<A, B>;
+
+public:
+  static constexpr int rows = 3;
+  static constexpr int stencil_dofs = Layout::dofs;
+  struct Stencil {
+    A a;
+    B b;
+    int sign_a = -1, sign_b = 1;
+    Eigen::Matrix3d rest = Eigen::Matrix3d::Identity(); // Q_bar = M_bar^T N_bar
+    int connection = -1;
+  };
+
+  explicit HardPointConstraint(DofLayout layout = {}) : layout_(layout) {}
+
+  std::size_t add(const A& a, const B& b, const Configuration& rest, int connection = -1) {
+    Layout::check(a, b, layout_, "HardPointConstraint");
+    Stencil st{a, b, -1, 1, Eigen::Matrix3d::Identity(), connection};
+    const auto ia = detail::gather(a, rest);
+    const auto ib = detail::gather(b, rest);
+    if (!a.admissible(ia.x, ia.theta, rest.frames()) || !b.admissible(ib.x, ib.theta, rest.frames()))
+      raise<input_error>("HardPointConstraint at vertex ", a.vertex(0),
+                         ": a side's frame is undefined at rest");
+    const Frame<double> m =
+        oriented<double>(a.template frame<double>(ia.x, ia.theta, rest.frames()), st.sign_a);
+    const Frame<double> n = b.template frame<double>(ib.x, ib.theta, rest.frames());
+    st.rest = relative<double>(m, n);
+    stencils_.push_back(st);
+    dofs_.push_back(Layout::make_dofs(a, b, layout_));
+    return stencils_.size() - 1;
+  }
+  [[nodiscard]] std::size_t size() const { return stencils_.size(); }
+  [[nodiscard]] const std::array<int, stencil_dofs>& dofs(std::size_t i) const { return dofs_[i]; }
+  [[nodiscard]] const Stencil& stencil(std::size_t i) const { return stencils_[i]; }
+
+  /// C_i and its Jacobian over dofs(i).
+  bool evaluate(std::size_t i, const Configuration& c, Eigen::Matrix<double, rows, 1>& C,
+                Eigen::Matrix<double, rows, stencil_dofs>& J) const {
+    const Stencil& st = stencils_[i];
+    auto f = [&st](const auto& m, const auto& n) {
+      using T = typename std::decay_t<decltype(m[0])>::Scalar;
+      const Eigen::Matrix<T, 3, 3> D = relative<T>(m, n) * st.rest.transpose().template cast<T>();
+      return std::array<T, 3>{T(0.5) * (D(2, 1) - D(1, 2)), T(0.5) * (D(0, 2) - D(2, 0)),
+                              T(0.5) * (D(1, 0) - D(0, 1))};
+    };
+    return detail::constraint_rows<A, B, rows>(st.a, st.b, st.sign_a, st.sign_b, c, f, C, J);
+  }
+  /// Value, gradient and (exact, unprojected) Hessian of lambda . C_i over dofs(i): the constraint
+  /// part of the Lagrangian's Hessian in the KKT system.
+  bool lagrangian(std::size_t i, const Configuration& c, const Eigen::Matrix<double, rows, 1>& lambda,
+                  LocalEnergy<stencil_dofs>& out) const {
+    const Stencil& st = stencils_[i];
+    auto f = [&st, &lambda](const auto& m, const auto& n) {
+      using T = typename std::decay_t<decltype(m[0])>::Scalar;
+      const Eigen::Matrix<T, 3, 3> D = relative<T>(m, n) * st.rest.transpose().template cast<T>();
+      return T(0.5 * lambda[0]) * (D(2, 1) - D(1, 2)) + T(0.5 * lambda[1]) * (D(0, 2) - D(2, 0)) +
+             T(0.5 * lambda[2]) * (D(1, 0) - D(0, 1));
+    };
+    return Layout::evaluate(st.a, st.b, st.sign_a, st.sign_b, c,
+                            EvalRequest{EvalOrder::hessian, HessianProjection::none}, f, out);
+  }
+
+private:
+  template <class T>
+  static Eigen::Matrix<T, 3, 3> relative(const Frame<T>& m, const Frame<T>& n) {
+    Eigen::Matrix<T, 3, 3> Q;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        Q(i, j) = m[static_cast<std::size_t>(i)].dot(n[static_cast<std::size_t>(j)]);
+    return Q;
+  }
+  DofLayout layout_;
+  std::vector<Stencil> stencils_;
+  std::vector<std::array<int, stencil_dofs>> dofs_;
+};
+
+/// eq. 5.6 in minimal form (header comment), one row per shared edge, on CurveConnection's stencils.
+template <CurveSide A, CurveSide B>
+class HardCurveConstraint {
+  using Layout = detail::TwoSided<A, B>;
+
+public:
+  static constexpr int rows = 1;
+  static constexpr int stencil_dofs = Layout::dofs;
+  struct Stencil {
+    A a;
+    B b;
+    double rest_angle = 0.0;
+    int connection = -1;
+  };
+
+  explicit HardCurveConstraint(DofLayout layout = {}) : layout_(layout) {}
+
+  std::size_t add(const A& a, const B& b, const Configuration& rest, int connection = -1) {
+    Layout::check(a, b, layout_, "HardCurveConstraint");
+    const auto ia = detail::gather(a, rest);
+    const auto ib = detail::gather(b, rest);
+    if (!a.admissible(ia.x, ia.theta, rest.frames()) || !b.admissible(ib.x, ib.theta, rest.frames()))
+      raise<input_error>("HardCurveConstraint on edge ", a.vertex(0), "-", a.vertex(1),
+                         ": a side's frame is undefined at rest");
+    const double d = curve_angle<double>(a.template frame<double>(ia.x, ia.theta, rest.frames()),
+                                         b.template frame<double>(ib.x, ib.theta, rest.frames()), 0.0);
+    stencils_.push_back({a, b, d, connection});
+    dofs_.push_back(Layout::make_dofs(a, b, layout_));
+    return stencils_.size() - 1;
+  }
+  [[nodiscard]] std::size_t size() const { return stencils_.size(); }
+  [[nodiscard]] const std::array<int, stencil_dofs>& dofs(std::size_t i) const { return dofs_[i]; }
+
+  bool evaluate(std::size_t i, const Configuration& c, Eigen::Matrix<double, rows, 1>& C,
+                Eigen::Matrix<double, rows, stencil_dofs>& J) const {
+    const Stencil& st = stencils_[i];
+    const double cr = std::cos(st.rest_angle), sr = std::sin(st.rest_angle);
+    auto f = [cr, sr](const auto& m, const auto& n) {
+      using T = typename std::decay_t<decltype(m[0])>::Scalar;
+      return std::array<T, 1>{n[0].dot(Vec3T<T>(m[1] * cr - m[0] * sr))}; // sin(delta - delta_bar)
+    };
+    return detail::constraint_rows<A, B, rows>(st.a, st.b, 1, 1, c, f, C, J);
+  }
+  bool lagrangian(std::size_t i, const Configuration& c, const Eigen::Matrix<double, rows, 1>& lambda,
+                  LocalEnergy<stencil_dofs>& out) const {
+    const Stencil& st = stencils_[i];
+    const double cr = std::cos(st.rest_angle), sr = std::sin(st.rest_angle), l = lambda[0];
+    auto f = [cr, sr, l](const auto& m, const auto& n) {
+      using T = typename std::decay_t<decltype(m[0])>::Scalar;
+      return T(l) * n[0].dot(Vec3T<T>(m[1] * cr - m[0] * sr));
+    };
+    return Layout::evaluate(st.a, st.b, 1, 1, c, EvalRequest{EvalOrder::hessian, HessianProjection::none}, f,
+                            out);
+  }
+
+private:
+  DofLayout layout_;
+  std::vector<Stencil> stencils_;
+  std::vector<std::array<int, stencil_dofs>> dofs_;
+};
+
+namespace detail {
+template <class V>
+struct hard_terms;
+template <class... S>
+struct hard_point_terms {
+  template <class A>
+  using row = decltype(std::tuple_cat(
+      std::declval<std::conditional_t<(variant_index<A, std::variant<S...>>::value <=
+                                       variant_index<S, std::variant<S...>>::value),
+                                      std::tuple<HardPointConstraint<A, S>>, std::tuple<>>>()...));
+  using type = decltype(std::tuple_cat(std::declval<row<S>>()...));
+};
+template <class... S>
+struct hard_curve_terms {
+  template <class A, class B>
+  static constexpr bool used =
+      variant_index<A, std::variant<S...>>::value <= variant_index<B, std::variant<S...>>::value &&
+      !(std::is_same_v<A, RodEdgeSide> && std::is_same_v<B, RodEdgeSide>);
+  template <class A>
+  using row = decltype(std::tuple_cat(
+      std::declval<
+          std::conditional_t<used<A, S>, std::tuple<HardCurveConstraint<A, S>>, std::tuple<>>>()...));
+  using type = decltype(std::tuple_cat(std::declval<row<S>>()...));
+};
+template <class V>
+struct hard_point_of;
+template <class... S>
+struct hard_point_of<std::variant<S...>> {
+  using type = typename hard_point_terms<S...>::type;
+};
+template <class V>
+struct hard_curve_of;
+template <class... S>
+struct hard_curve_of<std::variant<S...>> {
+  using type = typename hard_curve_terms<S...>::type;
+};
+} // namespace detail
+
+/// The hard constraint terms for every side pair the builder makes (same pairs as ConnectionTerms).
+using HardConstraintTerms =
+    decltype(std::tuple_cat(std::declval<typename detail::hard_point_of<PointSideVariant>::type>(),
+                            std::declval<typename detail::hard_curve_of<CurveSideVariant>::type>()));
+
+/// Number of constraint rows of a HardConstraintTerms tuple.
+inline int constraint_rows(const HardConstraintTerms& hard) {
+  int m = 0;
+  std::apply(
+      [&](const auto&... t) { ((m += static_cast<int>(t.size()) * std::decay_t<decltype(t)>::rows), ...); },
+      hard);
+  return m;
+}
+
+/// Constraint values C (m) and sparse Jacobian J (m x layout.size()) of every hard term at c.
+inline bool evaluate_constraints(const HardConstraintTerms& hard, const Configuration& c, Eigen::VectorXd& C,
+                                 Eigen::SparseMatrix<double>& J) {
+  const int m = constraint_rows(hard);
+  C.resize(m);
+  std::vector<Eigen::Triplet<double>> trip;
+  int row = 0;
+  bool ok = true;
+  std::apply(
+      [&](const auto&... t) {
+        (
+            [&](const auto& term) {
+              using T = std::decay_t<decltype(term)>;
+              Eigen::Matrix<double, T::rows, 1> Ci;
+              Eigen::Matrix<double, T::rows, T::stencil_dofs> Ji;
+              for (std::size_t i = 0; i < term.size(); ++i) {
+                ok = term.evaluate(i, c, Ci, Ji) && ok;
+                const auto d = term.dofs(i);
+                for (int r = 0; r < T::rows; ++r) {
+                  C[row + r] = Ci[r];
+                  for (int a = 0; a < T::stencil_dofs; ++a)
+                    if (Ji(r, a) != 0.0) trip.emplace_back(row + r, d[static_cast<std::size_t>(a)], Ji(r, a));
+                }
+                row += T::rows;
+              }
+            }(t),
+            ...);
+      },
+      hard);
+  J.resize(m, c.layout().size());
+  J.setFromTriplets(trip.begin(), trip.end()); // duplicates (shared DOFs) are summed
+  return ok;
+}
+
+struct HardSolveReport {
+  int iterations = 0;
+  double constraint_norm = 0.0; // max |C| at the solution
+  double residual = 0.0;        // || grad E - f + J^T lambda || over the free DOFs
+  Eigen::VectorXd multipliers;  // lambda (one per constraint row)
+};
+
+/// Static equilibrium of `model` (energy E, external force f) under the hard constraints, with the
+/// DOFs where fixed[d] != 0 held at their values in q (header comment). q is updated in place;
+/// throws solver_error when Newton does not converge.
+template <class Model>
+HardSolveReport solve_static_hard(const Model& model, const HardConstraintTerms& hard, Eigen::VectorXd& q,
+                                  const std::vector<char>& fixed, const Eigen::VectorXd& f,
+                                  int max_iterations = 100, double tolerance = 1e-10) {
+  const int n = model.layout().size();
+  if (q.size() != n || f.size() != n || static_cast<int>(fixed.size()) != n)
+    raise<input_error>("solve_static_hard: q, f and fixed must have the model's DOF count ", n);
+  std::vector<int> free_index(static_cast<std::size_t>(n), -1), free;
+  for (int d = 0; d < n; ++d)
+    if (!fixed[static_cast<std::size_t>(d)]) {
+      free_index[static_cast<std::size_t>(d)] = static_cast<int>(free.size());
+      free.push_back(d);
+    }
+  const int nf = static_cast<int>(free.size()), m = constraint_rows(hard);
+  HardSolveReport rep;
+  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m);
+  double mu = 0.0; // l1 penalty weight of the merit function (kept non-decreasing)
+  auto residual = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& lam, Eigen::VectorXd& r,
+                      Eigen::SparseMatrix<double>* Jout) {
+    Eigen::VectorXd C;
+    Eigen::SparseMatrix<double> J;
+    if (!evaluate_constraints(hard, model.configuration(x), C, J)) return false;
+    const Eigen::VectorXd g = model.gradient(x) - f + J.transpose() * lam;
+    r.resize(nf + m);
+    for (int i = 0; i < nf; ++i)
+      r[i] = g[free[static_cast<std::size_t>(i)]];
+    r.tail(m) = C;
+    if (Jout) *Jout = J;
+    return r.allFinite();
+  };
+  Eigen::VectorXd r;
+  Eigen::SparseMatrix<double> J;
+  if (!residual(q, lambda, r, &J))
+    raise<solver_error>("solve_static_hard: the start configuration is not admissible");
+  for (int it = 0; it < max_iterations; ++it) {
+    const Eigen::SparseMatrix<double> H = model.hessian(q, HessianProjection::none);
+    std::vector<Eigen::Triplet<double>> trip;
+    // the constraints' part of the Lagrangian Hessian, sum_k lambda_k Hess C_k
+    {
+      const Configuration cfg = model.configuration(q);
+      int row = 0;
+      std::apply(
+          [&](const auto&... t) {
+            (
+                [&](const auto& term) {
+                  using T = std::decay_t<decltype(term)>;
+                  LocalEnergy<T::stencil_dofs> le;
+                  for (std::size_t i = 0; i < term.size(); ++i) {
+                    const Eigen::Matrix<double, T::rows, 1> li = lambda.segment<T::rows>(row);
+                    row += T::rows;
+                    if (!term.lagrangian(i, cfg, li, le))
+                      raise<solver_error>("solve_static_hard: constraint not admissible");
+                    const auto d = term.dofs(i);
+                    for (int a2 = 0; a2 < T::stencil_dofs; ++a2)
+                      for (int b2 = 0; b2 < T::stencil_dofs; ++b2) {
+                        const int fa = free_index[static_cast<std::size_t>(d[static_cast<std::size_t>(a2)])];
+                        const int fb = free_index[static_cast<std::size_t>(d[static_cast<std::size_t>(b2)])];
+                        if (fa >= 0 && fb >= 0 && le.hessian(a2, b2) != 0.0)
+                          trip.emplace_back(fa, fb, le.hessian(a2, b2));
+                      }
+                  }
+                }(t),
+                ...);
+          },
+          hard);
+    }
+    for (int k = 0; k < H.outerSize(); ++k)
+      for (Eigen::SparseMatrix<double>::InnerIterator e(H, k); e; ++e) {
+        const int a = free_index[static_cast<std::size_t>(e.row())],
+                  b = free_index[static_cast<std::size_t>(e.col())];
+        if (a >= 0 && b >= 0) trip.emplace_back(a, b, e.value());
+      }
+    for (int k = 0; k < J.outerSize(); ++k)
+      for (Eigen::SparseMatrix<double>::InnerIterator e(J, k); e; ++e) {
+        const int b = free_index[static_cast<std::size_t>(e.col())];
+        if (b < 0) continue;
+        trip.emplace_back(nf + static_cast<int>(e.row()), b, e.value());
+        trip.emplace_back(b, nf + static_cast<int>(e.row()), e.value());
+      }
+    Eigen::SparseMatrix<double> K(nf + m, nf + m);
+    K.setFromTriplets(trip.begin(), trip.end());
+    K.makeCompressed();
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+    lu.compute(K);
+    if (lu.info() != Eigen::Success)
+      raise<solver_error>("solve_static_hard: the KKT matrix is singular (redundant constraints?)");
+    const Eigen::VectorXd step = lu.solve(-r);
+    // Line search on the l1 exact-penalty merit (Nocedal & Wright, Numerical Optimization, 2nd ed.,
+    // §18.3 and Theorem 18.2)  phi(x) = E(x) - f.x + mu ||C(x)||_1,  mu > ||lambda||_inf.
+    // The KKT residual norm is a poor merit here: a stiff stretching mode makes the linearised
+    // step stretch the rod edges to second order, so ||r|| at the full Newton step is many times
+    // ||r|| at the start while the energy (where that stretch enters squared) decreases. With the
+    // residual norm as merit the full step was cut to 1/32 for 40 iterations on a joint that the
+    // merit phi solves in a handful (tests/connect/test_hard.cpp). The residual criterion is kept as
+    // the alternative acceptance test: near the solution round-off flattens phi, and where the
+    // unprojected Lagrangian Hessian makes the step no descent direction of phi (slope >= 0).
+    Eigen::VectorXd p_full = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < nf; ++i)
+      p_full[free[static_cast<std::size_t>(i)]] = step[i];
+    const Eigen::VectorXd l_new = lambda + step.tail(m);
+    if (m > 0) mu = std::max(mu, 2.0 * l_new.lpNorm<Eigen::Infinity>());
+    const Eigen::VectorXd gE = model.gradient(q) - f;
+    const double c1 = m > 0 ? r.tail(m).lpNorm<1>() : 0.0;
+    const double slope = gE.dot(p_full) - mu * c1; // directional derivative of phi (J p = -C)
+    const double phi0 = model.energy(q) - f.dot(q) + mu * c1;
+    double a = 1.0;
+    const double r0 = r.norm();
+    Eigen::VectorXd qt, lt, rt;
+    bool accepted = false;
+    for (int k = 0; k < 30; ++k) {
+      qt = q + a * p_full;
+      lt = lambda + a * step.tail(m);
+      bool ok = false;
+      try {
+        ok = residual(qt, lt, rt, &J);
+        if (ok) {
+          const double phit = model.energy(qt) - f.dot(qt) + (m > 0 ? mu * rt.tail(m).lpNorm<1>() : 0.0);
+          ok = (slope < 0.0 && phit <= phi0 + 1e-4 * a * slope) || rt.norm() < (1.0 - 1e-4 * a) * r0;
+        }
+      } catch (const input_error&) { // a stencil is not admissible at the trial point
+        ok = false;
+      }
+      if (ok) {
+        accepted = true;
+        break;
+      }
+      a *= 0.5;
+    }
+    rep.iterations = it + 1;
+    if (!accepted) break;
+    q = qt;
+    lambda = lt;
+    r = rt;
+    if (step.head(nf).lpNorm<Eigen::Infinity>() * a < tolerance &&
+        r.tail(m).lpNorm<Eigen::Infinity>() < tolerance) {
+      rep.constraint_norm = m > 0 ? r.tail(m).lpNorm<Eigen::Infinity>() : 0.0;
+      rep.residual = r.head(nf).norm();
+      rep.multipliers = lambda;
+      return rep;
+    }
+  }
+  rep.constraint_norm = m > 0 ? r.tail(m).lpNorm<Eigen::Infinity>() : 0.0;
+  rep.residual = r.head(nf).norm();
+  rep.multipliers = lambda;
+  if (rep.constraint_norm < tolerance && rep.residual < 1e-8 * std::max(1.0, f.norm())) return rep;
+  raise<solver_error>("solve_static_hard: Newton did not converge (|C| = ", rep.constraint_norm,
+                      ", residual ", rep.residual, ") after ", rep.iterations, " iterations");
+}
+
+} // namespace anydim

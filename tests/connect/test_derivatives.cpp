@@ -1,0 +1,128 @@
+// Exact derivatives of every connection: finite-difference gradient and Hessian for every side pair
+// (the 10 point pairs of the four vertex-side kinds -- covering the thesis's rod-shell, rod-solid,
+// shell-shell, shell-solid, solid-solid and rod-rod -- and the 5 curve pairs), at random
+// configurations with near-parallel frames (the rest pose: axes aligned, d = d_bar) and large-angle
+// frames (side B rotated by up to ~2.6 rad about random axes; twists past pi).
+#include "support.hpp"
+
+using namespace anydim;
+using namespace anydim::test;
+
+namespace {
+
+template <class A, class B>
+struct PointPair {
+  using side_a = A;
+  using side_b = B;
+};
+template <class A, class B>
+struct CurvePair {
+  using side_a = A;
+  using side_b = B;
+};
+
+/// Rotates the listed vertices (and, for rods, nothing else: theta is set separately) about p.
+void rotate_about(Eigen::VectorXd& q, const std::vector<int>& vs, const Vec3& p, const Mat3& R) {
+  for (int v : vs)
+    q.segment<3>(3 * v) = p + R * (q.segment<3>(3 * v) - p);
+}
+
+} // namespace
+
+TEST_CASE_TEMPLATE("point connection: FD gradient and Hessian for every side pair", P,
+                   PointPair<RodVertexSide, RodVertexSide>, PointPair<RodVertexSide, ShellBoundarySide>,
+                   PointPair<RodVertexSide, SolidTetSide>, PointPair<RodVertexSide, ShellInteriorSide>,
+                   PointPair<ShellBoundarySide, ShellBoundarySide>,
+                   PointPair<ShellBoundarySide, SolidTetSide>,
+                   PointPair<ShellBoundarySide, ShellInteriorSide>, PointPair<SolidTetSide, SolidTetSide>,
+                   PointPair<SolidTetSide, ShellInteriorSide>,
+                   PointPair<ShellInteriorSide, ShellInteriorSide>) {
+  using A = typename P::side_a;
+  using B = typename P::side_b;
+  for (int policy = 0; policy < 2; ++policy) {
+    Builder b;
+    const int s = b.add(Vec3(0.1, -0.2, 0.3));
+    const auto pa = Factory<A>::make(b, s, Vec3(0.1, 0.05, -1.0), false);
+    const auto pb = Factory<B>::make(b, s, Vec3(-0.05, 0.1, 1.0), true);
+    const A& sa = pa.first;
+    const B& sb = pb.first;
+    const std::vector<int>& vb = pb.second;
+    const DofLayout L = b.layout();
+    const Eigen::VectorXd q0 = b.dofs();
+    PointSettings set;
+    set.twist_stiffness = 2.0;
+    set.bending_stiffness = 3.0;
+    auto run = [&](auto term) {
+      term.add(sa, sb, Configuration(q0, L, &b.frames), set);
+      std::mt19937 rng(11);
+      std::uniform_real_distribution<double> U(-1, 1);
+      for (int trial = 0; trial < 6; ++trial) {
+        Eigen::VectorXd q = q0;
+        // trial 0: near-parallel (rest + 1e-3 noise: omega ~ 1e-3, axes aligned); then growing
+        // rotations of B up to 2.6 rad and rod twists beyond pi
+        const double big = trial == 0 ? 0.0 : 0.5 * trial;
+        const Mat3 R = rotation(Vec3(U(rng), U(rng), U(rng)), big);
+        rotate_about(q, vb, q0.segment<3>(3 * s), R);
+        for (int k = 0; k < L.size(); ++k)
+          q[k] += (trial == 0 ? 1e-3 : 0.05) * U(rng);
+        for (int e = 0; e < L.angles; ++e)
+          q[L.angle(e)] += (trial == 0 ? 1e-3 : 1.3 * trial) * U(rng);
+        const GlobalFd r = fd_check_global(term, 0, q, L, &b.frames);
+        INFO("trial " << trial << " (" << A::kind << " / " << B::kind << "), policy " << policy
+                      << ": gradient error " << r.gradient_error << ", Hessian error " << r.hessian_error);
+        CHECK(r.gradient_norm > 0.0);
+        CHECK(r.gradient_error < 1e-6);
+        CHECK(r.hessian_error < 1e-6);
+      }
+    };
+    if (policy == 0)
+      run(PointConnection<A, B, IncrementalI>(L));
+    else
+      run(PointConnection<A, B, IncrementalII>(L));
+  }
+}
+
+TEST_CASE_TEMPLATE("curve connection: FD gradient and Hessian for every side pair", P,
+                   CurvePair<RodEdgeSide, ShellBoundaryEdgeSide>, CurvePair<RodEdgeSide, SurfaceEdgeSide>,
+                   CurvePair<ShellBoundaryEdgeSide, ShellBoundaryEdgeSide>,
+                   CurvePair<ShellBoundaryEdgeSide, SurfaceEdgeSide>,
+                   CurvePair<SurfaceEdgeSide, SurfaceEdgeSide>) {
+  using A = typename P::side_a;
+  using B = typename P::side_b;
+  for (int policy = 0; policy < 2; ++policy) {
+    Builder b;
+    const int s0 = b.add(Vec3(0.0, 0.0, 0.0)), s1 = b.add(Vec3(1.0, 0.1, -0.1));
+    const auto pa = Factory<A>::make(b, {s0, s1}, Vec3(0, -1, 0.2), true);
+    const auto pb = Factory<B>::make(b, {s0, s1}, Vec3(0, 1, 0.3), false);
+    const A& sa = pa.first;
+    const B& sb = pb.first;
+    const std::vector<int>& vb = pb.second;
+    const DofLayout L = b.layout();
+    const Eigen::VectorXd q0 = b.dofs();
+    auto run = [&](auto term) {
+      term.add(sa, sb, Configuration(q0, L, &b.frames), CurveSettings{1.5, {}});
+      std::mt19937 rng(5);
+      std::uniform_real_distribution<double> U(-1, 1);
+      const Vec3 axis = (q0.segment<3>(3 * s1) - q0.segment<3>(3 * s0)).normalized();
+      for (int trial = 0; trial < 6; ++trial) {
+        Eigen::VectorXd q = q0;
+        // rotate B's wings about the shared edge (the mode the energy measures), up to ~2.5 rad
+        rotate_about(q, vb, q0.segment<3>(3 * s0), rotation(axis, 0.5 * trial));
+        for (int k = 0; k < L.size(); ++k)
+          q[k] += (trial == 0 ? 1e-3 : 0.05) * U(rng);
+        for (int e = 0; e < L.angles; ++e)
+          q[L.angle(e)] += (trial == 0 ? 1e-3 : 1.0 * trial) * U(rng);
+        const GlobalFd r = fd_check_global(term, 0, q, L, &b.frames);
+        INFO("trial " << trial << " (" << A::kind << " / " << B::kind << "): gradient error "
+                      << r.gradient_error << ", Hessian error " << r.hessian_error);
+        CHECK(r.gradient_norm > 0.0);
+        CHECK(r.gradient_error < 1e-6);
+        CHECK(r.hessian_error < 1e-6);
+      }
+    };
+    if (policy == 0)
+      run(CurveConnection<A, B, IncrementalI>(L));
+    else
+      run(CurveConnection<A, B, IncrementalII>(L));
+  }
+}
