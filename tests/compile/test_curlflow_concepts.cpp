@@ -3,6 +3,15 @@
 #include <anydim/baseline/vector_poisson.hpp>
 #include <anydim/curlflow.hpp>
 
+// DESIGN 1.9: Curl-Flow without solids (the module header and every reconstruction above) pulls in
+// no solid-boundary, closest-point, KKT or CGAL code -- those live in curlflow/solid_*.hpp only.
+#if defined(ANYDIM_CURLFLOW_SOLID_BOUNDARY_INCLUDED) || defined(ANYDIM_CURLFLOW_SOLID_POTENTIAL_INCLUDED) || \
+    defined(ANYDIM_CURLFLOW_SOLID_RAMP_INCLUDED) || defined(CGAL_VERSION_NR)
+#error "Curl-Flow without solids includes solid-boundary / KKT / CGAL code"
+#endif
+
+#include <anydim/curlflow/solid_ramp.hpp>
+
 using namespace anydim;
 
 // Every CurlFlow<D, N> is a velocity field with a Jacobian, for any degree and either ramp.
@@ -54,3 +63,24 @@ struct NoTimer {
 };
 static_assert(!PotentialReconstruction<ReturnsFaces> && !PotentialReconstruction<NoTimer>);
 static_assert(!PotentialReconstruction<CurlFlow<3, 2>>);
+
+// Exact solid boundaries (curlflow/solid_ramp.hpp): velocity fields with Jacobian over any ambient
+// PotentialFunction, and themselves potential functions (ramps compose).
+static_assert(VelocityFieldWithJacobian<SolidCurlFlow<2, 2>> &&
+              VelocityFieldWithJacobian<SolidCurlFlow<3, 2>> &&
+              VelocityFieldWithJacobian<SolidCurlFlow<3, 3, SmoothstepRamp, BridsonRamp>>);
+static_assert(PotentialFunction<SolidCurlFlow<3, 2>> && PotentialFunction<CurlFlowPotential<2, 2>>);
+static_assert(std::is_same_v<SolidCurlFlow<2, 2>::ramp_type, BridsonRamp> &&
+              std::is_same_v<SolidCurlFlow<3, 2>::ramp_type, SmoothstepRamp>);
+static_assert(DistanceFunction<SolidDistance<2>> && DistanceFunction<SolidDistance<3>>);
+// Near misses: CurlFlow itself is not a PotentialFunction (potential() returns the values only, no
+// jet), so it cannot be ramped directly -- wrap it in CurlFlowPotential; a ramp needs all three
+// ramp functions.
+template <class P, class R = DefaultRamp<P::dimension>>
+concept solid_ramp_ok = requires {
+  typename AdditiveSolidRamp<P, R>::ramp_type;
+};
+static_assert(!PotentialFunction<CurlFlow<3, 2>> && !solid_ramp_ok<CurlFlow<3, 2>>);
+static_assert(solid_ramp_ok<CurlFlowPotential<3, 2>> &&
+              !solid_ramp_ok<CurlFlowPotential<3, 2>, RampWithoutSecondDerivative>);
+static_assert(!VelocityField<SolidBoundary<3>> && !VelocityField<SolidProximity<2>>);

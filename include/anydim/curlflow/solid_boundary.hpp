@@ -24,6 +24,8 @@
 // of the cell. A query whose cell lists nothing is farther than r from every solid and does no
 // closest-point work at all (DESIGN 1.9: particles far from solids skip the query; the lists are a
 // conservative sampled distance bound, like a narrow-band level set). Queries are thread safe.
+// Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
+#define ANYDIM_CURLFLOW_SOLID_BOUNDARY_INCLUDED 1
 #include <anydim/core/errors.hpp>
 #include <anydim/core/vec.hpp>
 #include <anydim/grid/cut_cell.hpp>

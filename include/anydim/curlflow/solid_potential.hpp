@@ -24,6 +24,8 @@
 // null space of A^T (which does not change y = psi_amb - A^T lambda) and multiplies each constraint
 // residual mode by eps / (sigma^2 + eps) per pass, so two or three passes reach round-off; the report
 // gives the final residual. (SPQR's rank-revealing QR would give the same y; it is not required.)
+// Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
+#define ANYDIM_CURLFLOW_SOLID_POTENTIAL_INCLUDED 1
 #include <anydim/core/errors.hpp>
 #include <anydim/curlflow/solid_boundary.hpp>
 #include <anydim/solver/sparse_direct.hpp>

@@ -29,6 +29,8 @@
 //
 // Near a box wall that a solid touches, the wall and the solid ramps overlap: the solid surface
 // stays exact (the solid correction is applied last), the wall is exact outside the solid's ramp zone.
+// Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
+#define ANYDIM_CURLFLOW_SOLID_RAMP_INCLUDED 1
 #include <anydim/baseline/curl_noise_concepts.hpp>
 #include <anydim/baseline/curl_noise_ramp.hpp>
 #include <anydim/baseline/ramp.hpp>
