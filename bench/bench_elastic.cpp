@@ -2,10 +2,12 @@
 // umbrella-sized shell (64 x 48 cells: 3185 vertices, 6144 triangles; the umbrella has 3168 and
 // 6144) and a 600-tet solid. Implicit Euler (eq. 4.2) with Newton, one step per frame at 24 frames/s
 // of simulated time. Per frame: wall time, Newton iterations, share of the linear solves and of the
-// assembly; CHOLMOD (supernodal LLT) against Jacobi-preconditioned CG (the thesis's choice), each
-// with its error against a converged reference run (CHOLMOD, Newton tolerance 1e-8) after the same
-// frames, as max vertex distance / model size. Target: the shell at <= 0.25 s per frame (the
-// thesis: 7.27 s per frame for the umbrella on a 2.8 GHz CPU).
+// assembly; CHOLMOD (supernodal LLT, factorising every Newton iteration), CHOLMOD with factorisation
+// reuse (inexact Newton: CG preconditioned with the last factorisation, refactorising when that
+// stalls) and Jacobi-preconditioned CG (the thesis's choice), each with its error against a
+// converged reference run (CHOLMOD, Newton tolerance 1e-8) after the same frames, as max vertex
+// distance / model size, and the number of numeric factorisations per frame. Target: the shell at <= 0.25 s
+// per frame (the thesis: 7.27 s per frame for the umbrella on a 2.8 GHz CPU).
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
 #include <anydim/mesh/generate.hpp>
@@ -21,6 +23,7 @@ namespace {
 
 struct RunStats {
   double per_frame = 0, newton_per_frame = 0, linear_share = 0, assembly_share = 0, error = 0;
+  double factorizations_per_frame = 0, linear_iterations_per_frame = 0;
   Eigen::VectorXd q;
 };
 
@@ -31,7 +34,7 @@ RunStats run(const ElasticScene& scene, IntegratorOptions opt, int frames, Setup
   ImplicitEuler<decltype(model)> sim(model, opt);
   setup(sim);
   RunStats s;
-  long its = 0;
+  long its = 0, facs = 0, lits = 0;
   double lin = 0, asmb = 0;
   const double total = time_call([&] {
     for (int f = 0; f < frames; ++f) {
@@ -44,12 +47,16 @@ RunStats run(const ElasticScene& scene, IntegratorOptions opt, int frames, Setup
         break;
       }
       its += r.newton.iterations;
+      facs += r.newton.factorizations;
+      lits += r.newton.linear_iterations;
       lin += r.newton.linear_seconds;
       asmb += r.newton.assembly_seconds;
     }
   });
   s.per_frame = total / frames;
   s.newton_per_frame = static_cast<double>(its) / frames;
+  s.factorizations_per_frame = static_cast<double>(facs) / frames;
+  s.linear_iterations_per_frame = static_cast<double>(lits) / frames;
   s.linear_share = lin / total;
   s.assembly_share = asmb / total;
   s.q = sim.dofs().head(3 * model.layout().vertices);
@@ -71,24 +78,29 @@ void scene_rows(const std::string& name, const ElasticScene& scene, IntegratorOp
   ro.linear_solver = LinearSolverKind::cholmod;
   const RunStats ref = run<Parts>(scene, ro, frames, setup, nullptr);
   double base = 0;
-  for (LinearSolverKind k : {LinearSolverKind::cholmod, LinearSolverKind::cg}) {
+  const std::string direct = has_cholmod ? "cholmod" : "ldlt";
+  for (int variant = 0; variant < 3; ++variant) {
     IntegratorOptions o = opt;
-    o.linear_solver = k;
+    o.linear_solver = variant == 2 ? LinearSolverKind::cg : LinearSolverKind::cholmod;
+    o.reuse_factorization = variant == 1;
     const RunStats s = run<Parts>(scene, o, frames, setup, &ref.q);
-    const std::string solver = (k == LinearSolverKind::cholmod && !has_cholmod) ? "ldlt" : to_string(k);
-    if (k == LinearSolverKind::cholmod) base = s.per_frame;
+    const std::string solver = variant == 0 ? direct : variant == 1 ? direct + "+reuse" : "cg";
+    if (variant == 0) base = s.per_frame;
     const std::string key = name + "_" + solver;
     res.set(key + "_s_per_frame", s.per_frame);
     res.set(key + "_frames_per_s", 1.0 / s.per_frame);
     res.set(key + "_newton_per_frame", s.newton_per_frame);
     res.set(key + "_linear_share", s.linear_share);
+    res.set(key + "_factorizations_per_frame", s.factorizations_per_frame);
+    res.set(key + "_linear_iterations_per_frame", s.linear_iterations_per_frame);
     res.set(key + "_assembly_share", s.assembly_share);
     res.set(key + "_rel_error_vs_reference", s.error);
     res.set(key + "_time_ratio_vs_direct", s.per_frame / base);
     table.row({name, solver, bench::fmt(s.per_frame, "%.4f"), bench::fmt(1.0 / s.per_frame, "%.2f"),
                bench::fmt(s.per_frame / base, "%.2f"), bench::fmt(s.newton_per_frame, "%.1f"),
-               bench::fmt(100 * s.linear_share, "%.0f%%"), bench::fmt(100 * s.assembly_share, "%.0f%%"),
-               bench::fmt(s.error, "%.2e")});
+               bench::fmt(s.factorizations_per_frame, "%.1f"),
+               bench::fmt(s.linear_iterations_per_frame, "%.0f"), bench::fmt(100 * s.linear_share, "%.0f%%"),
+               bench::fmt(100 * s.assembly_share, "%.0f%%"), bench::fmt(s.error, "%.2e")});
   }
 }
 
@@ -97,8 +109,8 @@ void scene_rows(const std::string& name, const ElasticScene& scene, IntegratorOp
 int main(int argc, char** argv) {
   bench::Args args(argc, argv, "bench_elastic");
   bench::Results res(args);
-  bench::Table table({"scene", "solver", "s/frame", "frames/s", "x direct", "Newton/frame", "linear",
-                      "assembly", "err vs ref"});
+  bench::Table table({"scene", "solver", "s/frame", "frames/s", "x direct", "Newton/frame", "factor/frame",
+                      "lin its/frame", "linear", "assembly", "err vs ref"});
   IntegratorOptions opt;
   opt.dt = 1.0 / 24.0;
   opt.newton_tolerance = 1e-5;
@@ -147,8 +159,9 @@ int main(int argc, char** argv) {
         "solid600", s, o, args.quick ? 4 : 24, [](auto&) {}, res, table);
   }
   table.print();
+  const std::string d = has_cholmod ? "cholmod" : "ldlt";
   const double shell =
-      res.get(std::string("shell6144_") + (has_cholmod ? "cholmod" : "ldlt") + "_s_per_frame");
+      std::min(res.get("shell6144_" + d + "_s_per_frame"), res.get("shell6144_" + d + "+reuse_s_per_frame"));
   std::printf("umbrella-sized shell: %.3f s per frame (target 0.25 s; thesis 7.27 s): %s\n", shell,
               shell <= 0.25 ? "met" : "missed");
   res.set("shell_target_s_per_frame", 0.25);

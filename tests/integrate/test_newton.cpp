@@ -168,3 +168,184 @@ TEST_CASE("projected Hessians are positive semi-definite and exact when not comp
   solid.evaluate(0, c, EvalRequest{EvalOrder::hessian, HessianProjection::clamp}, proj);
   CHECK((exact.hessian - proj.hessian).norm() <= 1e-14 * exact.hessian.norm());
 }
+
+TEST_CASE("translation-reduced PSD projection equals the full eigen-projection of the hinge Hessian") {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int changed = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    Vec3 x[4];
+    for (auto& p : x)
+      p = Vec3(u(rng), u(rng), u(rng));
+    DihedralAngle a;
+    REQUIRE(dihedral_angle(x[0], x[1], x[2], x[3], EvalOrder::hessian, a));
+    const double d = 0.5 * u(rng); // theta - theta_bar
+    const Eigen::Matrix<double, 12, 12> H = a.gradient * a.gradient.transpose() + d * a.hessian;
+    for (auto p : {HessianProjection::clamp, HessianProjection::absolute}) {
+      Eigen::Matrix<double, 12, 12> full = H, reduced = H;
+      project_psd<12>(full, p);
+      project_psd_translation_invariant<4>(reduced, p);
+      if ((full - H).norm() > 0.0) ++changed;
+      // both are V f(Lambda) V^T of the same matrix: they agree to round-off (eigensolver accuracy
+      // ~1e-15 |H| per entry, amplified by at most the matrix size)
+      CHECK((full - reduced).norm() <= 1e-12 * std::max(1.0, H.norm()));
+    }
+  }
+  CHECK(changed > 50); // the test exercised indefinite Hessians, not only PSD ones
+}
+
+namespace {
+using ShellModel = model_type<ShellParts>;
+// A 12 x 8 sheet hanging from two corners (a small version of bench_elastic's umbrella-sized shell)
+ElasticScene hanging_sheet() {
+  ElasticScene s;
+  const int nx = 12, ny = 8;
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i)
+      s.positions.emplace_back(0.5 * i / nx, 0.3 * j / ny, 0.0);
+  auto id = [&](int i, int j) { return j * (nx + 1) + i; };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      s.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      s.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  s.shell_materials = {ShellMaterial{1e6, 0.3, 1e-3, 500.0, 1.0}};
+  return s;
+}
+Eigen::VectorXd run_sheet(const IntegratorOptions& opt, int steps, NewtonReport* total = nullptr) {
+  ShellModel model = build_model<ShellParts>(hanging_sheet());
+  ImplicitEuler<ShellModel> sim(model, opt);
+  sim.pin_vertex(0);
+  sim.pin_vertex(12);
+  for (int k = 0; k < steps; ++k) {
+    const StepReport r = sim.step();
+    if (total) {
+      total->iterations += r.newton.iterations;
+      total->factorizations += r.newton.factorizations;
+      total->reused_solves += r.newton.reused_solves;
+      total->regularisations += r.newton.regularisations;
+    }
+  }
+  return sim.dofs();
+}
+double max_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double e = 0.0;
+  for (Eigen::Index v = 0; v < a.size() / 3; ++v)
+    e = std::max(e, (a.segment<3>(3 * v) - b.segment<3>(3 * v)).norm());
+  return e;
+}
+} // namespace
+
+TEST_CASE("factorisation reuse, projection memory and predictors reach the same implicit Euler state") {
+  IntegratorOptions base;
+  base.newton_tolerance = 1e-6; // max Newton step 1e-6 * 0.58 m at convergence
+  base.max_newton_iterations = 200;
+  base.mass_damping = 0.5;
+  base.projection_memory = 0; // probe the exact Hessian at every step (the original behaviour)
+  NewtonReport rb;
+  const Eigen::VectorXd ref = run_sheet(base, 3, &rb);
+  CHECK(rb.regularisations >= 3); // the hanging sheet needs projection at every step
+  // Every variant stops on the same criterion, so its state differs from the reference by about
+  // the Newton tolerance (linear convergence near the end: a few times the last step): 20x margin.
+  const double tol = 20.0 * base.newton_tolerance * 0.58;
+  SUBCASE("projection memory: fewer failed factorisations, same state") {
+    IntegratorOptions o = base;
+    o.projection_memory = 8;
+    NewtonReport r;
+    const Eigen::VectorXd q = run_sheet(o, 3, &r);
+    CHECK(max_distance(q, ref) <= tol);
+    CHECK(r.regularisations == 1); // only the first step probes the (indefinite) exact Hessian
+    CHECK(r.factorizations < rb.factorizations);
+  }
+  SUBCASE("factorisation reuse (inexact Newton, reused-factor PCG)") {
+    IntegratorOptions o = base;
+    o.reuse_factorization = true;
+    NewtonReport r;
+    const Eigen::VectorXd q = run_sheet(o, 3, &r);
+    CHECK(max_distance(q, ref) <= tol);
+    CHECK(r.reused_solves > 0);
+    CHECK(r.factorizations < r.iterations); // some Newton systems were solved without factorising
+  }
+  SUBCASE("velocity and inertial predictors") {
+    for (InitialGuess g : {InitialGuess::velocity, InitialGuess::inertial}) {
+      IntegratorOptions o = base;
+      o.initial_guess = g;
+      CHECK(max_distance(run_sheet(o, 3), ref) <= tol);
+    }
+  }
+  SUBCASE("SimplicialLDLT with reuse") {
+    IntegratorOptions o = base;
+    o.linear_solver = LinearSolverKind::ldlt;
+    o.reuse_factorization = true;
+    CHECK(max_distance(run_sheet(o, 3), ref) <= tol);
+  }
+}
+
+TEST_CASE("solve_preconditioned: CG with the factor of a nearby matrix solves the new system") {
+  // 1D Laplacian + mass, then a 10 % perturbed diagonal: the old factor is a good preconditioner
+  const int n = 200;
+  std::vector<Eigen::Triplet<double>> t0, t1;
+  for (int i = 0; i < n; ++i) {
+    t0.emplace_back(i, i, 2.0 + 0.01);
+    t1.emplace_back(i, i, 2.0 + 0.01 + 0.2 * std::sin(0.1 * i) * std::sin(0.1 * i));
+    if (i + 1 < n) {
+      t0.emplace_back(i + 1, i, -1.0);
+      t1.emplace_back(i + 1, i, -1.0);
+    }
+  }
+  SymmetricSolver::Matrix A0(n, n), A1(n, n);
+  A0.setFromTriplets(t0.begin(), t0.end());
+  A1.setFromTriplets(t1.begin(), t1.end());
+  Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0), x;
+  for (LinearSolverKind k : {LinearSolverKind::cholmod, LinearSolverKind::ldlt}) {
+    SymmetricSolver s(k);
+    CHECK_FALSE(s.solve_preconditioned(A1, b, x, 1e-10, 50)); // no factor yet
+    s.analyze(A0);
+    REQUIRE(s.factorize(A0));
+    REQUIRE(s.solve_preconditioned(A1, b, x, 1e-10, 100));
+    const Eigen::VectorXd res = b - A1.selfadjointView<Eigen::Lower>() * x;
+    CHECK(res.norm() <= 1e-10 * b.norm()); // the requested relative residual
+    CHECK(s.iterations() < 40);            // far fewer than unpreconditioned CG (~n) on this matrix
+  }
+}
+
+TEST_CASE("Rayleigh damping (mass and stiffness) matches the implicit Euler recurrence of a damped spring") {
+  // One rod edge along x, vertex 0 and the angle pinned: vertex 1 moving along the axis is a linear
+  // spring (the stretch strain is exactly delta / L, so E = 1/2 (k_s / L) delta^2 exactly).
+  RodModel model = build_model<RodParts>(rod_scene(1, 0.5, 1e4)); // omega = 8.9 / s: h omega = 0.09
+  const double m = model.mass()[3];
+  Eigen::VectorXd q = model.initial_dofs();
+  const double delta = 1e-3;
+  q[3] += delta;
+  const double k = 2.0 * model.energy(q) / (delta * delta);
+  for (auto [alpha, beta] :
+       {std::pair{0.0, 0.0}, std::pair{3.0, 0.0}, std::pair{0.0, 0.05}, std::pair{2.0, 0.02}}) {
+    IntegratorOptions opt;
+    opt.gravity = Vec3::Zero();
+    opt.dt = 0.01;
+    opt.mass_damping = alpha;
+    opt.stiffness_damping = beta;
+    opt.newton_tolerance = 1e-12;
+    ImplicitEuler<RodModel> sim(model, opt);
+    sim.pin_vertex(0);
+    sim.pin_angle(0);
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(q.size());
+    v[3] = 0.2;
+    sim.set_velocity(v);
+    // m (v1 - v0) / h = -k x1 - (alpha m + beta k) v1, v1 = (x1 - x0) / h (eq. 4.2 with damping)
+    const double h = opt.dt, c = alpha * m + beta * k;
+    double x = 0.0, u = 0.2, worst = 0.0, scale = 0.0;
+    for (int n = 0; n < 40; ++n) {
+      sim.step();
+      const double x1 = (m * (x + h * u) / (h * h) + c * x / h) / (m / (h * h) + c / h + k);
+      u = (x1 - x) / h;
+      x = x1;
+      worst = std::max(worst, std::abs(sim.position(1).x() - 0.5 - x));
+      scale = std::max(scale, std::abs(x));
+    }
+    // exact linear recurrence: agreement to the Newton tolerance (1e-12 * model size) plus round-off
+    CHECK(worst <= 1e-9 * scale);
+    MESSAGE("alpha " << alpha << " beta " << beta << ": max deviation " << worst << " of amplitude "
+                     << scale);
+  }
+}

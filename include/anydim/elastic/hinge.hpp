@@ -161,7 +161,8 @@ public:
     if (req.hessian()) {
       // E'' = k (grad theta grad theta^T + (theta - theta_bar) Hess theta)
       out.hessian = h.stiffness * (a.gradient * a.gradient.transpose() + d * a.hessian);
-      project_psd<12>(out.hessian, req.projection);
+      // theta is translation invariant: the 9 x 9 reduced projection equals project_psd<12>
+      project_psd_translation_invariant<4>(out.hessian, req.projection);
     }
     return true;
   }

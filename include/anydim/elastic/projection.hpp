@@ -4,6 +4,7 @@
 // Newton on the incremental potential needs a descent direction; per-element projection makes the
 // assembled Hessian PSD whatever the configuration (Teran et al. 2005). `clamp` sets negative
 // eigenvalues to zero, `absolute` replaces them by their magnitude, `none` keeps the exact Hessian.
+#include <cmath>
 #include <Eigen/Eigenvalues>
 
 namespace anydim {
@@ -24,6 +25,42 @@ void project_psd(Eigen::Matrix<double, N, N>& H, HessianProjection mode) {
     }
   }
   if (changed) H = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+}
+
+/// Same result as project_psd<3P> for the Hessian of a translation-invariant energy of P points
+/// (H annihilates the three rigid translations), at the cost of a (3P - 3)-dimensional eigenproblem:
+/// with the orthonormal Helmert basis W (P x (P-1), columns orthogonal to (1, ..., 1)) and
+/// Q = W (x) I_3, H = Q (Q^T H Q) Q^T exactly, and the translations are eigenvectors of eigenvalue 0,
+/// which neither clamp nor absolute changes. For the 12 x 12 hinge Hessian a 9 x 9 eigenproblem
+/// (about 2.4x fewer flops). The caller guarantees translation invariance.
+template <int P>
+void project_psd_translation_invariant(Eigen::Matrix<double, 3 * P, 3 * P>& H, HessianProjection mode) {
+  static_assert(P >= 2);
+  if (mode == HessianProjection::none) return;
+  constexpr int R = 3 * (P - 1);
+  // Helmert basis: w_k = (1, ..., 1, -k, 0, ..., 0) / sqrt(k (k + 1)), k = 1 .. P-1
+  static const Eigen::Matrix<double, 3 * P, R> Q = [] {
+    Eigen::Matrix<double, 3 * P, R> q = Eigen::Matrix<double, 3 * P, R>::Zero();
+    for (int k = 1; k < P; ++k) {
+      const double s = 1.0 / std::sqrt(static_cast<double>(k * (k + 1)));
+      for (int i = 0; i <= k; ++i)
+        for (int c = 0; c < 3; ++c)
+          q(3 * i + c, 3 * (k - 1) + c) = (i < k ? 1.0 : -static_cast<double>(k)) * s;
+    }
+    return q;
+  }();
+  const Eigen::Matrix<double, R, R> Hr = Q.transpose() * H * Q;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, R, R>> es(Hr);
+  auto lambda = es.eigenvalues();
+  bool changed = false;
+  for (int i = 0; i < R; ++i)
+    if (lambda[i] < 0.0) {
+      lambda[i] = (mode == HessianProjection::clamp) ? 0.0 : -lambda[i];
+      changed = true;
+    }
+  if (!changed) return;
+  const Eigen::Matrix<double, 3 * P, R> V = Q * es.eigenvectors();
+  H = V * lambda.asDiagonal() * V.transpose();
 }
 
 inline const char* to_string(HessianProjection p) {

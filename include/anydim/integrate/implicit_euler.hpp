@@ -52,6 +52,11 @@ struct GroundPlane {
   double friction = 0.0; // projection: tangential speed reduced by friction * |normal speed removed|
 };
 
+/// First Newton iterate of a step: dx = 0 (`previous`, the thesis's), dx = h v_n (`velocity`) or
+/// dx = h v_n + h^2 M^-1 f_ext (`inertial`, the minimiser of the inertia + external terms). A
+/// predictor that is not admissible or has a higher incremental potential than dx = 0 is dropped.
+enum class InitialGuess { previous, velocity, inertial };
+
 struct IntegratorOptions {
   double dt = 1.0 / 24.0;
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);
@@ -64,6 +69,19 @@ struct IntegratorOptions {
   // definite (factorisation fails or the direction is not a descent direction); then projection
   // stays on for the rest of that solve. Keeps Newton quadratic near a solution in compression.
   bool exact_hessian_first = true;
+  // With exact_hessian_first: a step that needed projection makes the next steps start projected
+  // (each probe of the exact Hessian of an indefinite problem costs a failed factorisation); the
+  // exact Hessian is tried again every `projection_memory` steps. 0: probe at every step.
+  int projection_memory = 8;
+  InitialGuess initial_guess = InitialGuess::previous;
+  // Inexact Newton with factorisation reuse (direct solvers only): each Newton system is solved by
+  // CG preconditioned with the last numeric factorisation (from an earlier iteration or step, same
+  // pattern) to relative residual `reuse_tolerance`; when that fails (not PD, or more than
+  // `reuse_max_iterations` iterations) the matrix is factorised afresh. The converged state obeys
+  // the same Newton step criterion; only the path to it changes.
+  bool reuse_factorization = false;
+  double reuse_tolerance = 1e-2;
+  int reuse_max_iterations = 20;
   LinearSolverKind linear_solver = LinearSolverKind::cholmod;
   double cg_tolerance = 1e-8;
   int cg_max_iterations = 20000;
@@ -81,6 +99,8 @@ struct NewtonReport {
   std::vector<double> step_norms; // max |Newton step| at each iterate
   int line_search_backtracks = 0;
   long linear_iterations = 0; // CG iterations (1 per direct solve)
+  int factorizations = 0;     // numeric factorisations (direct solvers; failed ones included)
+  int reused_solves = 0;      // Newton systems solved by CG preconditioned with an older factor
   int regularisations = 0;    // factorisations that needed a diagonal shift or projection
   double assembly_seconds = 0.0;
   double linear_seconds = 0.0; // factorisation + solve
@@ -334,6 +354,7 @@ private:
     }
     NewtonReport& nr = last_;
     nr = NewtonReport{};
+    predict(h, x, nr);
     const bool ok = newton(h, x, q_, v_, options_.max_newton_iterations, nr, why);
     accumulate(rep.newton, nr);
     if (!ok) return false;
@@ -346,6 +367,22 @@ private:
     ++rep.substeps;
     finish_step();
     return true;
+  }
+
+  /// Replaces x (= x_n with scripted DOFs at t + h) by the predictor of options().initial_guess
+  /// when that is admissible and lowers the incremental potential.
+  void predict(double h, Eigen::VectorXd& x, NewtonReport& rep) {
+    if (options_.initial_guess == InitialGuess::previous || free_.empty()) return;
+    const Eigen::VectorXd fext = external_force_vector();
+    Eigen::VectorXd xp = x;
+    const auto& m = model_->mass();
+    for (int d : free_) {
+      xp[d] += h * v_[d];
+      if (options_.initial_guess == InitialGuess::inertial && m[d] > 0.0) xp[d] += h * h * fext[d] / m[d];
+    }
+    double phi0 = 0.0, phip = 0.0;
+    if (!potential(h, x, q_, v_, fext, options_.projection, false, phi0, nullptr, rep)) return;
+    if (potential(h, xp, q_, v_, fext, options_.projection, false, phip, nullptr, rep) && phip < phi0) x = xp;
   }
 
   void finish_step() {
@@ -380,6 +417,8 @@ private:
     a.line_search_backtracks += b.line_search_backtracks;
     a.linear_iterations += b.linear_iterations;
     a.regularisations += b.regularisations;
+    a.factorizations += b.factorizations;
+    a.reused_solves += b.reused_solves;
     a.assembly_seconds += b.assembly_seconds;
     a.linear_seconds += b.linear_seconds;
     a.seconds += b.seconds;
@@ -467,6 +506,16 @@ private:
     Eigen::VectorXd r(nf), p = Eigen::VectorXd::Zero(nf), xt;
     Matrix& A = assembler_.matrix();
     HessianProjection proj = options_.exact_hessian_first ? HessianProjection::none : options_.projection;
+    if (proj == HessianProjection::none && steps_since_projection_ < options_.projection_memory)
+      proj = options_.projection;
+    ++steps_since_projection_;
+    const long factorizations_before = solver_.factorizations();
+    struct CountFactorizations { // also on the early returns
+      NewtonReport& rep;
+      const SymmetricSolver& solver;
+      long before;
+      ~CountFactorizations() { rep.factorizations += static_cast<int>(solver.factorizations() - before); }
+    } count_factorizations{rep, solver_, factorizations_before};
     for (int it = 0; it < max_iterations; ++it) {
       double phi = 0.0;
       if (!potential(h, x, xn, vn, fext, proj, true, phi, &r, rep)) {
@@ -475,9 +524,26 @@ private:
         return false;
       }
       rep.residuals.push_back(r.norm());
+      if (r.lpNorm<Eigen::Infinity>() == 0.0) { // exactly stationary (e.g. a linear problem after one step)
+        rep.step_norms.push_back(0.0);
+        rep.iterations = it + 1;
+        rep.converged = true;
+        rep.seconds = now() - t_start;
+        return true;
+      }
       // solve A p = -r; on a non-PD matrix project (if not yet) then shift the diagonal
       double shift = 0.0;
       bool solved = false;
+      if (options_.reuse_factorization && solver_.has_factor()) {
+        const double t0 = now();
+        auto s = timer_.scope("reused-factor CG");
+        solved =
+            solver_.solve_preconditioned(A, -r, p, options_.reuse_tolerance, options_.reuse_max_iterations) &&
+            r.dot(p) < 0.0;
+        rep.linear_iterations += solver_.iterations();
+        rep.linear_seconds += now() - t0;
+        if (solved) ++rep.reused_solves;
+      }
       for (int attempt = 0; attempt < 12 && !solved; ++attempt) {
         const double t0 = now();
         bool fac;
@@ -496,6 +562,7 @@ private:
         ++rep.regularisations;
         if (proj == HessianProjection::none && options_.projection != HessianProjection::none) {
           proj = options_.projection;
+          steps_since_projection_ = 0;
           if (!potential(h, x, xn, vn, fext, proj, true, phi, &r, rep)) {
             why = "NaN or inadmissible stencil during Newton";
             return false;
@@ -575,6 +642,8 @@ private:
   std::vector<std::function<double(double)>> scripts_;
   std::vector<int> free_;
   bool pattern_dirty_ = true;
+  int steps_since_projection_ =
+      std::numeric_limits<int>::max() / 2; // Newton solves since one needed projection
   detail::Assembler<Model> assembler_;
   Matrix kn_;
   SymmetricSolver solver_;

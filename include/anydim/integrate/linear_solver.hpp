@@ -2,9 +2,18 @@
 // The linear solver inside Newton (DESIGN 1.8): CHOLMOD supernodal LLT by default (when anydim is
 // built with SuiteSparse, ANYDIM_HAS_SUITESPARSE), Eigen's SimplicialLDLT otherwise or on request,
 // or Jacobi-preconditioned conjugate gradients (the thesis's choice, §5.3) for comparison.
-// The symbolic analysis is done once per sparsity pattern and reused by every factorisation.
+// The symbolic analysis is done once per sparsity pattern and reused by every factorisation; for
+// CHOLMOD it keeps the better of AMD and METIS orderings (fewest nonzeros in L: on the umbrella-sized
+// shell METIS needs 25 % fewer flops than the AMD ordering CHOLMOD picks by default).
+//
+// Factorisation reuse (inexact Newton): solve_preconditioned() runs conjugate gradients on a new
+// matrix with the last successful factorisation as preconditioner. When the matrix changed little
+// since that factorisation, a few preconditioned iterations (one triangular solve pair each) replace
+// a numeric factorisation.
 #include <anydim/core/errors.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -53,6 +62,10 @@ public:
   [[nodiscard]] bool direct() const { return kind_ != LinearSolverKind::cg; }
   [[nodiscard]] int iterations() const { return iterations_; }
   [[nodiscard]] double error() const { return error_; }
+  /// True when a direct solver holds a successful numeric factorisation (usable as a preconditioner).
+  [[nodiscard]] bool has_factor() const { return direct() && factor_valid_; }
+  /// Numeric factorisations done so far (successful or not).
+  [[nodiscard]] long factorizations() const { return factorizations_; }
 
   /// Symbolic analysis of the pattern (fill-reducing ordering, supernodes); once per pattern.
   void analyze(const Matrix& lower) {
@@ -61,7 +74,15 @@ public:
 #if defined(ANYDIM_HAS_SUITESPARSE)
       cholmod_ = std::make_unique<Cholmod>();
       cholmod_->cholmod().print = 0; // a non-PD matrix is reported through info(), not stderr
+      cholmod_->cholmod().nmethods = 2;
+      cholmod_->cholmod().method[0].ordering = CHOLMOD_AMD;
+      cholmod_->cholmod().method[1].ordering = CHOLMOD_METIS;
       cholmod_->analyzePattern(lower);
+      if (cholmod_->info() != Eigen::Success) { // e.g. CHOLMOD built without METIS: its default
+        cholmod_ = std::make_unique<Cholmod>();
+        cholmod_->cholmod().print = 0;
+        cholmod_->analyzePattern(lower);
+      }
 #endif
       break;
     case LinearSolverKind::ldlt:
@@ -73,24 +94,30 @@ public:
       break;
     }
     analyzed_ = true;
+    factor_valid_ = false;
   }
 
   /// Numeric factorisation (CG: preconditioner set-up). False when the matrix is not positive
   /// definite for LLT, or the factorisation failed.
   bool factorize(const Matrix& lower) {
     if (!analyzed_) analyze(lower);
+    if (direct()) ++factorizations_;
+    factor_valid_ = false;
     switch (kind_) {
     case LinearSolverKind::cholmod:
 #if defined(ANYDIM_HAS_SUITESPARSE)
       cholmod_->factorize(lower);
-      return cholmod_->info() == Eigen::Success;
+      factor_valid_ = cholmod_->info() == Eigen::Success;
+      return factor_valid_;
 #else
       return false;
 #endif
     case LinearSolverKind::ldlt: {
       ldlt_->factorize(lower);
       if (ldlt_->info() != Eigen::Success) return false;
-      return (ldlt_->vectorD().array() > 0.0).all(); // PD required: Newton needs a descent direction
+      // PD required: Newton needs a descent direction
+      factor_valid_ = (ldlt_->vectorD().array() > 0.0).all();
+      return factor_valid_;
     }
     case LinearSolverKind::cg:
       cg_->setTolerance(cg_tolerance_);
@@ -125,7 +152,59 @@ public:
     return false;
   }
 
+  /// Conjugate gradients on A x = b (A given by its lower triangle) preconditioned with the last
+  /// successful factorisation (of an earlier matrix with the same pattern), from x = 0, until
+  /// ||b - A x|| <= tolerance ||b|| or max_iterations. False (x unusable) when there is no factor,
+  /// A is not positive definite along a search direction, or the tolerance was not reached.
+  /// iterations() reports the iterations run.
+  bool solve_preconditioned(const Matrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                            double tolerance, int max_iterations) {
+    iterations_ = 0;
+    if (!has_factor()) return false;
+    const double bn = b.norm();
+    x = Eigen::VectorXd::Zero(b.size());
+    if (!(bn > 0.0)) return std::isfinite(bn);
+    Eigen::VectorXd r = b, z, p, Ap;
+    if (!apply_factor(r, z)) return false;
+    p = z;
+    double rz = r.dot(z);
+    for (int k = 0; k < max_iterations; ++k) {
+      Ap.noalias() = lower.selfadjointView<Eigen::Lower>() * p;
+      const double pAp = p.dot(Ap);
+      iterations_ = k + 1;
+      if (!(pAp > 0.0) || !(rz > 0.0)) return false; // not PD (or breakdown): caller factorises
+      const double a = rz / pAp;
+      x += a * p;
+      r -= a * Ap;
+      error_ = r.norm() / bn;
+      if (error_ <= tolerance) return x.allFinite();
+      if (!apply_factor(r, z)) return false;
+      const double rz1 = r.dot(z);
+      p = z + (rz1 / rz) * p;
+      rz = rz1;
+    }
+    return false;
+  }
+
 private:
+  bool apply_factor(const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+    switch (kind_) {
+    case LinearSolverKind::cholmod:
+#if defined(ANYDIM_HAS_SUITESPARSE)
+      z = cholmod_->solve(r);
+      return cholmod_->info() == Eigen::Success && z.allFinite();
+#else
+      return false;
+#endif
+    case LinearSolverKind::ldlt:
+      z = ldlt_->solve(r);
+      return ldlt_->info() == Eigen::Success && z.allFinite();
+    case LinearSolverKind::cg:
+      return false;
+    }
+    return false;
+  }
+
 #if defined(ANYDIM_HAS_SUITESPARSE)
   using Cholmod = Eigen::CholmodSupernodalLLT<Matrix, Eigen::Lower>;
   std::unique_ptr<Cholmod> cholmod_;
@@ -138,6 +217,8 @@ private:
   double cg_tolerance_;
   int cg_max_iterations_;
   bool analyzed_ = false;
+  bool factor_valid_ = false;
+  long factorizations_ = 0;
   int iterations_ = 0;
   double error_ = 0.0;
 };
