@@ -230,3 +230,30 @@ TEST_CASE_TEMPLATE(
   // solid ramp's P Hess P does): central differences, truncation ~ step^2, round-off eps/step.
   CHECK(wh <= 1e-6 * hm);
 }
+
+TEST_CASE_TEMPLATE("solid ramp: SolidCurlFlowInterpolation builds the exact field from a cut-cell context", C,
+                   Case<2>, Case<3>) {
+  constexpr int D = C::D;
+  static_assert(InterpolantBuilder<SolidCurlFlowInterpolation<D, 2>, D>);
+  const auto lat = box_lattice<D>(D == 2 ? 16 : 10);
+  const Vec<D> c = centre<D>(0.2, 0.35);
+  const auto cf = cut_cell_flow<D>(lat, c, 0.2, 19);
+  FaceField<D> ones(lat);
+  for (int a = 0; a < D; ++a)
+    ones[a].for_each([&](const IVec<D>& i) { ones[a](i) = 1.0; });
+  const auto walls = ExteriorBoundary<D>::closed_box();
+  StageTimer timer;
+  const InterpolantContext<D> ctx{cf.flux, ones, *cf.geometry, walls, &cf.ls, timer, 0.0};
+  SolidBoundary<D> mesh;
+  if constexpr (D == 3) mesh = round_surface<3>(c, 0.2, 24);
+  SolidCurlFlowInterpolation<D, 2> builder(lat, walls, mesh);
+  const auto f = builder(ctx);
+  CHECK(f.boundary().simplex_count() > 20);
+  const auto r = exactness(f, 2000, 23);
+  CHECK(r.normal <= normal_tol);
+  CHECK(r.divergence <= divergence_tol);
+  if constexpr (D == 3) {
+    SolidCurlFlowInterpolation<D, 2> no_mesh(lat, walls);
+    CHECK_THROWS_AS((void)no_mesh(ctx), input_error);
+  }
+}

@@ -5,6 +5,7 @@
 
 #include <anydim/curlflow/solid_ramp.hpp>
 #include <anydim/fluid/projection.hpp>
+#include <anydim/fluid/solid_curlflow_interpolation.hpp>
 #include <anydim/grid/level_set_shapes.hpp>
 
 #include <cmath>

@@ -230,7 +230,10 @@ struct SolidDistance {
       return j;
     }
     j.value[0] = cp.distance;
-    if (cp.distance > 0.0) {
+    // On the surface (d below 1e-14 of the radius) the direction (x - cp) / d is round-off noise:
+    // use the simplex normal, as AdditiveSolidRamp does (the ramps only see n up to its sign here:
+    // grad d enters u . n as the tangential derivative of d, which is 0 either way).
+    if (cp.distance > 1e-14 * proximity->radius()) {
       const Vec<D> n = (x - cp.point) / cp.distance;
       j.gradient.row(0) = n.transpose();
       const Eigen::Matrix<double, D, D> H =
