@@ -1,4 +1,12 @@
-// anydim flagship demo: the static-field particle comparison of thesis Fig. 10.2 (2D, 3 x 3 grid) and
+// anydim flagship demo.
+// Part 1, Curl-Flow with exact solid boundaries (thesis Fig. 11.7 and 12.7): steady flow past a disk
+// (30 x 15) and a sphere (40 x 20 x 20) in a wind tunnel, solved by the smoke solver's cut-cell
+// projection; particles emitted at the inflow are advected by direct interpolation (halt, push) and
+// by Curl-Flow (N = 2, additive ramping to the solid's potential). Printed: collisions with the
+// solid, the trailing gap behind it, uniformity, pointwise divergence and time per step
+// (examples/obstacle_scenes.hpp); written: results/obstacle_disk.png, obstacle_sphere.png (middle
+// slab, coloured by local density) and PLY files of the 3D particles.
+// Part 2: the static-field particle comparison of thesis Fig. 10.2 (2D, 3 x 3 grid) and
 // Fig. 7.1 (3D, 5 x 5 x 5 box). One discretely divergence-free MAC field per dimension (the discrete
 // curl of a random potential that vanishes on the walls: closed box, zero normal flux), and the SAME
 // field sampled by different interpolants -- staggered multilinear (MacMultilinear), monotone cubic
@@ -19,6 +27,7 @@
 #include <anydim/particles/tracing.hpp>
 
 #include "harness.hpp"
+#include "obstacle_scenes.hpp"
 #include "png.hpp"
 
 #include <chrono>
@@ -254,6 +263,27 @@ void scene(const bench::Args& args, bench::Results& res, bench::Table& table) {
 int main(int argc, char** argv) {
   bench::Args args(argc, argv, "anydim_demo");
   bench::Results res(args);
+  {
+    std::printf("Part 1 -- flow past a disk (Fig. 11.7) and a sphere (Fig. 12.7): direct vs Curl-Flow\n");
+    bench::Table t(examples::obstacle_columns());
+    examples::ObstacleScene<2> disk{"disk", {30, 15}, 1.0 / 15, 0.2};
+    const auto d = examples::obstacle_comparison(disk, res, t);
+    examples::write_obstacle_png(args.file("obstacle_disk.png").string(), disk, d);
+    examples::ObstacleScene<3> sphere{"sphere", {40, 20, 20}, 1.0 / 20, 0.2};
+    sphere.time = args.quick ? 1.0 : 2.0;
+    sphere.rate = 8.0 * 20 * 20 * 20; // 8 particles per cell at unit inflow speed (Fig. 13.5)
+    sphere.subcells = 1;
+    const auto s3 = examples::obstacle_comparison(sphere, res, t);
+    examples::write_obstacle_png(args.file("obstacle_sphere.png").string(), sphere, s3);
+    examples::write_obstacle_ply(args.file("obstacle_sphere_direct_halt.ply").string(), s3[0]);
+    examples::write_obstacle_ply(args.file("obstacle_sphere_curlflow.ply").string(), s3[2]);
+    t.print();
+    std::printf(
+        "collisions direct (halt) / Curl-Flow: disk %.0f, sphere %.0f (Curl-Flow counted as 1 when 0)\n\n",
+        double(d[0].collisions) / std::max<std::int64_t>(1, d[2].collisions),
+        double(s3[0].collisions) / std::max<std::int64_t>(1, s3[2].collisions));
+    std::printf("Part 2 -- static field of Fig. 10.2 / 7.1: pointwise divergence and particle uniformity\n");
+  }
   bench::Table table({"dim", "interpolant", "max|tr J|/(|u|/h)", "frame", "sub-cells", "mean", "empty",
                       "max count", "var/mean"});
   scene<2>(args, res, table);

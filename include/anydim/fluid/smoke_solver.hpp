@@ -62,6 +62,9 @@ struct SmokeConfig {
   Buoyancy<D> buoyancy{};
   AdvectionScheme velocity_advection = AdvectionScheme::semi_lagrangian;
   AdvectionScheme scalar_advection = AdvectionScheme::semi_lagrangian;
+  /// false: the velocity is not self-advected (a frozen flow that the projection keeps divergence
+  /// free: the steady obstacle experiments of thesis Fig. 11.7 / 12.7 / 13.5).
+  bool advect_velocity = true;
   CutCellProjectionOptions projection{};
   int extrapolation_layers = 3; ///< face layers filled inside solids after the projection
   TraceOptions particle_trace = [] {
@@ -242,9 +245,10 @@ public:
     if (has_temperature) advect_scalar(temperature_, v, dt, cfg_.scalar_advection);
   }
 
-  /// Velocity self-advection (Algorithm 1, line 10); skipped for a field at rest.
+  /// Velocity self-advection (Algorithm 1, line 10); skipped for a field at rest or when
+  /// config().advect_velocity is false.
   void advect_velocity(double dt) {
-    if (u_.max_abs() == 0.0) {
+    if (!cfg_.advect_velocity || u_.max_abs() == 0.0) {
       timer_.skip("velocity advection");
       return;
     }
