@@ -2,8 +2,10 @@
 // psi construction, particle advection, total) on an n^3 box with a sphere obstacle: upward inflow
 // through the bottom wall (unit speed), open top, a buoyant smoke source and a particle emitter just
 // below the sphere: direct trilinear particle advection (the baseline of every ratio) against
-// Curl-Flow (N = 2, built each step from the projected cut-cell fluxes) on the SAME simulation
-// (particles are passive: both runs see identical velocities).
+// Curl-Flow (N = 2, built each step from the projected cut-cell fluxes; exact walls only) and
+// Curl-Flow with the exact sphere boundary (additive ramp to the solid potentials of eq. 12.11 on
+// the original icosphere mesh) on the SAME simulation (particles are passive: all runs see
+// identical velocities).
 //
 // Error / quality columns beside the times: the max cut-cell divergence after the projection
 // (eq. 9.10) and the particles halted at the solid (§13.3's boundary-fidelity measure: fewer is
@@ -11,6 +13,9 @@
 // Size: 128^3 (--quick: 64^3); `--steps K` measured steps after 4 warm-up steps (default 3).
 #include <anydim/fluid.hpp>
 #include <anydim/fluid/curlflow_interpolation.hpp>
+
+#include <anydim/fluid/solid_curlflow_interpolation.hpp>
+#include <anydim/mesh/generate.hpp>
 
 #include "harness.hpp"
 
@@ -41,39 +46,56 @@ struct Outcome {
   double total = 0.0;
 };
 
-/// Runs the direct and the Curl-Flow simulation step-interleaved (direct step k, then Curl-Flow
-/// step k), so machine noise hits both runs alike and the per-stage ratios stay meaningful on a
-/// busy machine (the stages both runs share -- sources, forces, projection, advection -- then
-/// measure ~1.0, which is the check that the comparison is fair).
-template <class BuilderA, class BuilderB>
-std::pair<Outcome, Outcome> run_pair(int n, int warmup, int steps, BuilderA&& build_a, BuilderB&& build_b) {
-  SmokeSolver<3> sa(config(n), Sphere<3>(Vec3(0.5, 0.5, 0.55), 0.18));
-  SmokeSolver<3> sb(config(n), Sphere<3>(Vec3(0.5, 0.5, 0.55), 0.18));
+/// Runs one simulation per builder, step-interleaved (step k of every run before step k + 1 of
+/// any), so machine noise hits all runs alike and the per-stage ratios stay meaningful on a busy
+/// machine (the stages the runs share -- sources, forces, projection, advection -- then measure
+/// ~1.0, which is the check that the comparison is fair).
+template <class... B>
+std::vector<Outcome> run_interleaved(int n, int warmup, int steps, B&... builders) {
+  std::vector<SmokeSolver<3>> sim;
+  for (std::size_t k = 0; k < sizeof...(B); ++k)
+    sim.emplace_back(config(n), Sphere<3>(Vec3(0.5, 0.5, 0.55), 0.18));
   const double dt =
       1.0 / 64; // the same physical time at every n (one 64^3 cell per step at the inflow speed)
-  for (int k = 0; k < warmup; ++k) {
-    sa.step(dt, build_a);
-    sb.step(dt, build_b);
-  }
-  const auto before_a = sa.collisions(), before_b = sb.collisions();
-  sa.timer().clear();
-  sb.timer().clear();
-  Outcome a, b;
-  for (int k = 0; k < steps; ++k) {
-    a.max_div = std::max(a.max_div, sa.step(dt, build_a).projection.max_divergence);
-    b.max_div = std::max(b.max_div, sb.step(dt, build_b).projection.max_divergence);
-  }
-  auto finish = [&](Outcome& o, SmokeSolver<3>& s, const CollisionCounters& before) {
-    o.timer = s.timer();
-    o.steps = steps;
-    o.halted = s.collisions().halted - before.halted;
-    o.collisions = s.collisions().collisions - before.collisions;
-    o.particles = static_cast<std::int64_t>(s.particles().size());
-    o.total = o.timer.total() / steps;
+  std::vector<Outcome> o(sizeof...(B));
+  auto step_all = [&](bool measure) {
+    std::size_t k = 0;
+    ((measure
+          ? (void)(o[k].max_div = std::max(o[k].max_div, sim[k].step(dt, builders).projection.max_divergence))
+          : (void)sim[k].step(dt, builders),
+      ++k),
+     ...);
   };
-  finish(a, sa, before_a);
-  finish(b, sb, before_b);
-  return {a, b};
+  for (int k = 0; k < warmup; ++k)
+    step_all(false);
+  std::vector<CollisionCounters> before;
+  for (auto& s : sim) {
+    before.push_back(s.collisions());
+    s.timer().clear();
+  }
+  for (int k = 0; k < steps; ++k)
+    step_all(true);
+  for (std::size_t k = 0; k < sim.size(); ++k) {
+    o[k].timer = sim[k].timer();
+    o[k].steps = steps;
+    o[k].halted = sim[k].collisions().halted - before[k].halted;
+    o[k].collisions = sim[k].collisions().collisions - before[k].collisions;
+    o[k].particles = static_cast<std::int64_t>(sim[k].particles().size());
+    o[k].total = o[k].timer.total() / steps;
+  }
+  return o;
+}
+
+/// The sphere's original surface for the exact boundary: an icosphere (4 subdivisions, 5120 triangles).
+SolidBoundary<3> sphere_surface() {
+  const SimplicialComplex m = make_sphere_shell(0.18, 4);
+  std::vector<Vec3> x;
+  std::vector<SolidBoundary<3>::Simplex> t;
+  for (const auto& p : m.positions())
+    x.push_back(p + Vec3(0.5, 0.5, 0.55));
+  for (const auto& f : m.simplices<2>())
+    t.push_back({f[0], f[1], f[2]});
+  return SolidBoundary<3>(std::move(x), std::move(t));
 }
 
 double per_step(const Outcome& o, const std::string& stage) {
@@ -93,52 +115,62 @@ int main(int argc, char** argv) {
   std::printf("3D smoke step, %d^3 cells, sphere obstacle, %d warm-up + %d measured steps\n", n, warmup,
               steps);
 
-  CurlFlowInterpolation<3, 2> curl(Lattice<3>({n, n, n}, 1.0 / n), config(n).walls);
-  const auto [direct, cf] = run_pair(n, warmup, steps, DirectInterpolation{}, curl);
+  const Lattice<3> lat({n, n, n}, 1.0 / n);
+  DirectInterpolation direct;
+  CurlFlowInterpolation<3, 2> curl(lat, config(n).walls);
+  SolidCurlFlowInterpolation<3, 2> exact(lat, config(n).walls, sphere_surface());
+  const auto out = run_interleaved(n, warmup, steps, direct, curl, exact);
+  const std::vector<std::string> names = {"direct", "Curl-Flow (walls)", "Curl-Flow (exact sphere)"};
+  const std::vector<std::string> keys = {"direct", "curlflow", "curlflow_exact"};
 
-  bench::Table t(
-      {"stage", "direct s/step", "Curl-Flow s/step", "ratio (CF / direct)", "direct skipped", "CF skipped"});
-  const std::vector<std::string> stages = {"sources",          "forces",
-                                           "projection",       "extrapolation",
-                                           "psi construction", "particle advection",
-                                           "scalar advection", "velocity advection"};
+  std::vector<std::string> head = {"stage"};
+  for (std::size_t r = 0; r < out.size(); ++r) {
+    head.push_back(names[r] + " s/step");
+    if (r > 0) head.push_back("x direct");
+  }
+  bench::Table t(head);
+  const std::vector<std::string> stages = {
+      "sources",           "forces",           "projection",         "extrapolation",
+      "psi construction",  "solid potentials", "particle advection", "scalar advection",
+      "velocity advection"};
   for (const auto& st : stages) {
-    const double a = per_step(direct, st), b = per_step(cf, st);
-    t.row({st, bench::fmt(a), bench::fmt(b), a > 0 ? bench::fmt(b / a, "%.2f") : "-",
-           std::to_string(direct.timer.has(st) ? direct.timer.at(st).skipped : 0),
-           std::to_string(cf.timer.has(st) ? cf.timer.at(st).skipped : 0)});
+    std::vector<std::string> row = {st};
+    const double a = per_step(out[0], st);
     std::string key = st;
     for (auto& c : key)
       if (c == ' ') c = '_';
-    res.set(key + "_direct_s", a);
-    res.set(key + "_curlflow_s", b);
+    for (std::size_t r = 0; r < out.size(); ++r) {
+      const double b = per_step(out[r], st);
+      row.push_back(bench::fmt(b));
+      if (r > 0) row.push_back(a > 0 ? bench::fmt(b / a, "%.2f") : "-");
+      res.set(key + "_" + keys[r] + "_s", b);
+    }
+    t.row(row);
   }
-  t.row({"total", bench::fmt(direct.total), bench::fmt(cf.total), bench::fmt(cf.total / direct.total, "%.2f"),
-         "", ""});
+  std::vector<std::string> tot = {"total"};
+  for (std::size_t r = 0; r < out.size(); ++r) {
+    tot.push_back(bench::fmt(out[r].total));
+    if (r > 0) tot.push_back(bench::fmt(out[r].total / out[0].total, "%.2f"));
+    res.set("total_" + keys[r] + "_s", out[r].total);
+    if (r > 0) res.set("total_ratio_" + keys[r], out[r].total / out[0].total);
+  }
+  t.row(tot);
   t.print();
   bench::Table q({"run", "particles", "collisions", "halted at solid", "max |div| after projection",
                   "projection iterations / step"});
-  auto its = [](const Outcome& o) {
-    return static_cast<double>(o.timer.at("projection").iterations) / static_cast<double>(o.steps);
-  };
-  q.row({"direct", std::to_string(direct.particles), std::to_string(direct.collisions),
-         std::to_string(direct.halted), bench::fmt(direct.max_div, "%.2e"), bench::fmt(its(direct), "%.1f")});
-  q.row({"Curl-Flow", std::to_string(cf.particles), std::to_string(cf.collisions), std::to_string(cf.halted),
-         bench::fmt(cf.max_div, "%.2e"), bench::fmt(its(cf), "%.1f")});
+  for (std::size_t r = 0; r < out.size(); ++r) {
+    const Outcome& o = out[r];
+    const double its =
+        static_cast<double>(o.timer.at("projection").iterations) / static_cast<double>(o.steps);
+    q.row({names[r], std::to_string(o.particles), std::to_string(o.collisions), std::to_string(o.halted),
+           bench::fmt(o.max_div, "%.2e"), bench::fmt(its, "%.1f")});
+    res.set("collisions_" + keys[r], static_cast<double>(o.collisions));
+    res.set("halted_" + keys[r], static_cast<double>(o.halted));
+    res.set("particles_" + keys[r], static_cast<double>(o.particles));
+  }
   q.print();
   res.set("n", n);
   res.set("steps", steps);
-  res.set("total_direct_s", direct.total);
-  res.set("total_curlflow_s", cf.total);
-  res.set("total_ratio", cf.total / direct.total);
-  res.set("particles", static_cast<double>(direct.particles));
-  res.set("halted_direct", static_cast<double>(direct.halted));
-  res.set("halted_curlflow", static_cast<double>(cf.halted));
-  res.set("collisions_direct", static_cast<double>(direct.collisions));
-  res.set("collisions_curlflow", static_cast<double>(cf.collisions));
-  res.set("max_divergence_direct", direct.max_div);
-  res.set("max_divergence_curlflow", cf.max_div);
-  res.set("projection_iterations_per_step", its(direct));
   res.write();
   return 0;
 }
