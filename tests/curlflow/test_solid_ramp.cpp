@@ -257,3 +257,42 @@ TEST_CASE_TEMPLATE("solid ramp: SolidCurlFlowInterpolation builds the exact fiel
     CHECK_THROWS_AS((void)no_mesh(ctx), input_error);
   }
 }
+
+TEST_CASE_TEMPLATE("solid proximity: bucket closest points equal brute force; far queries skip the search", C,
+                   Case<2>, Case<3>) {
+  constexpr int D = C::D;
+  const auto lat = box_lattice<D>(D == 2 ? 20 : 12);
+  const auto b = round_surface<D>(centre<D>(0.25, 0.4), 0.2, D == 2 ? 40 : 16, 0.3, 2)
+                     .merged(box_surface<D>(centre<D>(0.55, 0.7), Vec<D>::Constant(0.08), 0.5));
+  const double r = lat.h();
+  const SolidProximity<D> prox(b, lat, r);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int near = 0, far = 0, skipped = 0;
+  double worst = 0;
+  for (int k = 0; k < 3000; ++k) {
+    Vec<D> x;
+    for (int a = 0; a < D; ++a)
+      x[a] = lat.origin()[a] + U(rng) * (lat.upper()[a] - lat.origin()[a]);
+    ClosestPoint<D> best;
+    for (std::size_t t = 0; t < b.simplex_count(); ++t) {
+      const auto c = prox.on_simplex(x, static_cast<int>(t));
+      if (c.distance < best.distance) best = c;
+    }
+    if (best.distance < r) {
+      ++near;
+      REQUIRE(prox.near(x)); // the bucket lists are a conservative distance bound
+      const auto c = prox.closest(x);
+      worst = std::max(worst, std::abs(c.distance - best.distance) + (c.point - best.point).norm());
+    } else {
+      ++far;
+      skipped += prox.near(x) ? 0 : 1;
+    }
+  }
+  CHECK(near > 200);
+  // Same candidate arithmetic: identical up to ties between simplices sharing the closest point.
+  CHECK(worst <= 1e-15);
+  // Most far queries list no simplex at all (the bound is one cell coarse).
+  CHECK(skipped > far / 2);
+  MESSAGE("D=" << D << ": " << near << " near, " << far << " far of which " << skipped << " skip the search");
+}

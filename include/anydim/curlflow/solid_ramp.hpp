@@ -28,7 +28,15 @@
 // and the closest-point search. Queries are clamped to the domain box (as CurlFlow does).
 //
 // Near a box wall that a solid touches, the wall and the solid ramps overlap: the solid surface
-// stays exact (the solid correction is applied last), the wall is exact outside the solid's ramp zone.
+// stays exact (the solid correction is applied last), the wall is exact outside the solid's ramp
+// zone only (inside it the wall leaks by the tangential derivative of the solid correction: measured
+// 2.5% of max|u| for a cut-cell flow past a disk centred on a wall, 17-21% for a random ambient
+// potential that ignores the solid).
+//
+// Smoothness: the ramp composes the ambient gradient at cp along every axis. CurlFlow<3, N>'s
+// psi_a is degree N - 1 along its own axis a, so for N = 2 d psi_a / dx_a is piecewise constant and
+// the ramped 3D velocity jumps where cp crosses a knot plane inside the ramp zone (N = 3 removes
+// these jumps; 2D potentials are degree N on both axes). Divergence free on either side.
 // Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
 #define ANYDIM_CURLFLOW_SOLID_RAMP_INCLUDED 1
 #include <anydim/baseline/curl_noise_concepts.hpp>
