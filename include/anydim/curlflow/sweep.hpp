@@ -18,6 +18,16 @@
 // faces along the lines and the first slab are matched by construction, the remaining faces by
 // closedness -- so dpsi = u holds to the accumulated divergence of the input, which is why the
 // input is checked first (validate_face_velocity) or projected (project_first).
+//
+// Cut cells (§11.2.1 eq. 11.6, §12.2.1 eq. 12.8-12.9): feed the stretched fluxes W u (face fractions
+// times the cut-cell projected velocity, InterpolantContext::face_fluxes) -- closed in the uniform
+// sense. Sweeping them yields the "stretched edge" values psi' on the conceptually uniform grid (the
+// solid parts of cut edges pinned to zero, Fig. 12.5), and fully solid edges / faces carry W = 0, so
+// the line sums copy psi unchanged through a solid: that IS the extrapolation into solids of §11.2.2
+// ("copy along grid lines, assuming zero flux on interior solid edges"). For a static solid the 2D
+// psi is one constant on every solid node and the entry and exit values of every sweep line through
+// it agree (tests/curlflow/test_solid_cutcell.cpp). The 3D gauge then runs on the whole grid through
+// the solid (§12.2.2); exact solid boundaries are added by curlflow/solid_ramp.hpp.
 #include <anydim/curlflow/boundary.hpp>
 #include <anydim/curlflow/detail/poincare.hpp>
 #include <anydim/curlflow/projection.hpp>
