@@ -14,6 +14,8 @@
 #include <anydim/integrate.hpp>
 #include <anydim/mesh.hpp>
 
+#include <string>
+
 using namespace anydim;
 using namespace anydim::test;
 
@@ -63,7 +65,7 @@ TEST_CASE("energies off: a rod on a shell swings as a ball joint, a shell flap o
       for (int k = 0; k < 300; ++k)
         sim.step();
       const double z = sim.position(tip).z();
-      MESSAGE("connection " << (on ? "on" : "off") << ": rod tip at z = " << z);
+      MESSAGE("connection " << std::string(on ? "on" : "off") << ": rod tip at z = " << z);
       // off: hanging straight down (length 0.5 up to the rod's stretch under its weight, < 1%);
       // on: droop angle m g L / (2 k_b) ~ 5e-3 rad, tip drop ~ 2.5 mm
       if (on)
@@ -96,7 +98,7 @@ TEST_CASE("energies off: a rod on a shell swings as a ball joint, a shell flap o
       for (int k = 0; k < 300; ++k)
         sim.step();
       const double z = sim.position(c).z();
-      MESSAGE("curve connection " << (on ? "on" : "off") << ": flap vertex at z = " << z);
+      MESSAGE("curve connection " << std::string(on ? "on" : "off") << ": flap vertex at z = " << z);
       // off: the flap hangs (height 0.8). On: equilibrium of the lumped weight (M/3) g at the flap
       // vertex, lever h cos(delta), against the connection's k |e| delta: z = -h sin(delta). 5 %
       // covers the membrane's stretch and the residual damped motion after 3 s.
