@@ -212,8 +212,10 @@ ElasticScene hanging_sheet() {
   s.shell_materials = {ShellMaterial{1e6, 0.3, 1e-3, 500.0, 1.0}};
   return s;
 }
-Eigen::VectorXd run_sheet(const IntegratorOptions& opt, int steps, NewtonReport* total = nullptr) {
+Eigen::VectorXd run_sheet(const IntegratorOptions& opt, int steps, NewtonReport* total = nullptr,
+                          bool gauss_newton = false) {
   ShellModel model = build_model<ShellParts>(hanging_sheet());
+  std::get<HingeBending>(model.terms()).set_gauss_newton(gauss_newton);
   ImplicitEuler<ShellModel> sim(model, opt);
   sim.pin_vertex(0);
   sim.pin_vertex(12);
@@ -272,6 +274,11 @@ TEST_CASE("factorisation reuse, projection memory and predictors reach the same 
       o.initial_guess = g;
       CHECK(max_distance(run_sheet(o, 3), ref) <= tol);
     }
+  }
+  SUBCASE("Gauss-Newton hinge Hessians with reuse") {
+    IntegratorOptions o = base;
+    o.reuse_factorization = true;
+    CHECK(max_distance(run_sheet(o, 3, nullptr, true), ref) <= tol);
   }
   SUBCASE("SimplicialLDLT with reuse") {
     IntegratorOptions o = base;
@@ -348,4 +355,91 @@ TEST_CASE("Rayleigh damping (mass and stiffness) matches the implicit Euler recu
     MESSAGE("alpha " << alpha << " beta " << beta << ": max deviation " << worst << " of amplitude "
                      << scale);
   }
+}
+
+TEST_CASE("Gauss-Newton hinge Hessian: PSD, exact at the rest angle, gradient and energy unchanged") {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  HingeBending exact, gn;
+  const std::array<Vec3, 4> rest{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.4, 0.9, 0.1), Vec3(0.6, -0.8, 0.2)};
+  exact.add({0, 1, 2, 3}, rest, 2.0);
+  gn.add({0, 1, 2, 3}, rest, 2.0);
+  gn.set_gauss_newton(true);
+  const DofLayout L{4, 0};
+  Eigen::VectorXd q0(12);
+  q0 << 0, 0, 0, 1, 0, 0, 0.4, 0.9, 0.1, 0.6, -0.8, 0.2;
+  for (int trial = 0; trial < 10; ++trial) {
+    Eigen::VectorXd q = q0;
+    for (int i = 0; i < 12; ++i)
+      q[i] += u(rng);
+    const Configuration c(q, L);
+    LocalEnergy<12> a, b, n;
+    exact.evaluate(0, c, EvalRequest{EvalOrder::hessian, HessianProjection::clamp}, a);
+    gn.evaluate(0, c, EvalRequest{EvalOrder::hessian, HessianProjection::clamp}, b);
+    gn.evaluate(0, c, EvalRequest{EvalOrder::hessian, HessianProjection::none}, n);
+    CHECK(a.value == b.value);
+    CHECK((a.gradient - b.gradient).norm() == 0.0);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> es(b.hessian);
+    CHECK(es.eigenvalues().minCoeff() >= -1e-12 * es.eigenvalues().cwiseAbs().maxCoeff()); // round-off
+    // exact requests ignore the option: the unprojected Hessian has negative eigenvalues here
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 12, 12>> en(n.hessian);
+    CHECK(en.eigenvalues().minCoeff() < 0.0);
+  }
+  // at the rest angle the exact Hessian is k grad theta grad theta^T: the option changes nothing
+  const Configuration c0(q0, L);
+  LocalEnergy<12> a, b;
+  exact.evaluate(0, c0, EvalRequest{EvalOrder::hessian, HessianProjection::none}, a);
+  gn.evaluate(0, c0, EvalRequest{EvalOrder::hessian, HessianProjection::clamp}, b);
+  CHECK((a.hessian - b.hessian).norm() <= 1e-14 * a.hessian.norm());
+}
+
+TEST_CASE("ground plane, projection response: nothing ends below a tilted plane, no inward velocity") {
+  // one tet falling onto the plane n . x = offset with n = (0.3, 0, 1) (tilted)
+  ElasticScene s;
+  s.positions = {Vec3(0, 0, 0.1), Vec3(0.1, 0, 0.1), Vec3(0, 0.1, 0.1), Vec3(0, 0, 0.2)};
+  s.tets = {{0, 1, 2, 3}};
+  s.solid_materials = {SolidMaterial{1e4, 0.3, 500.0}};
+  using M = model_type<SolidParts>;
+  M model = build_model<SolidParts>(s);
+  IntegratorOptions opt;
+  opt.dt = 0.01;
+  GroundPlane g;
+  g.normal = Vec3(0.3, 0.0, 1.0);
+  g.offset = 0.0;
+  g.response = GroundPlane::Response::projection;
+  opt.ground = g;
+  ImplicitEuler<M> sim(model, opt);
+  const Vec3 n = g.normal.normalized();
+  int contacts = 0;
+  for (int k = 0; k < 40; ++k) {
+    sim.step();
+    for (int v = 0; v < 4; ++v) {
+      const double d = n.dot(sim.position(v));
+      CHECK(d >= -1e-12); // projected onto the plane (round-off)
+      if (d < 1e-9) {
+        ++contacts;
+        CHECK(n.dot(sim.velocity().segment<3>(3 * v)) >= -1e-12); // inward velocity removed
+      }
+    }
+  }
+  CHECK(contacts > 0); // it did reach the plane (free fall from 0.1 m takes 0.14 s)
+}
+
+TEST_CASE("a model skips what its scene does not need") {
+  // No rod part: no angle DOFs, no rod terms, no frames. No shells: no hinge term.
+  ElasticScene s;
+  s.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+  s.tets = {{0, 1, 2, 3}};
+  const auto solid = build_model<SolidParts>(s);
+  CHECK(solid.layout().angles == 0);
+  CHECK(solid.layout().size() == 12);
+  CHECK(solid.frames().size() == 0);
+  static_assert(std::tuple_size_v<std::decay_t<decltype(solid.terms())>> == 1);
+  ElasticScene t;
+  t.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  t.triangles = {{0, 1, 2}};
+  const auto shell = build_model<ShellParts>(t);
+  CHECK(shell.layout().angles == 0);
+  CHECK(std::get<HingeBending>(shell.terms()).size() == 0); // one triangle: an empty hinge group
+  static_assert(std::tuple_size_v<std::decay_t<decltype(shell.terms())>> == 2);
 }

@@ -137,6 +137,13 @@ public:
   }
 
   [[nodiscard]] std::size_t size() const { return hinges_.size(); }
+  /// Option: when a projected Hessian is requested, use the Gauss-Newton matrix
+  /// k grad theta grad theta^T instead of the eigen-projection of the exact Hessian. PSD without an
+  /// eigendecomposition (the hinge Hessian has at least 3 negative eigenvalues whenever
+  /// theta != theta_bar, so clamping always costs a 12 x 12 eigenproblem), and equal to the exact
+  /// Hessian at the rest angle. Exact (`none`) requests are unaffected.
+  void set_gauss_newton(bool on) { gauss_newton_ = on; }
+  [[nodiscard]] bool gauss_newton() const { return gauss_newton_; }
   [[nodiscard]] const std::array<int, 12>& dofs(std::size_t i) const { return dofs_[i]; }
   [[nodiscard]] const Hinge& hinge(std::size_t i) const { return hinges_[i]; }
   [[nodiscard]] Hinge& hinge(std::size_t i) { return hinges_[i]; }
@@ -160,9 +167,14 @@ public:
     out.gradient = (h.stiffness * d) * a.gradient;
     if (req.hessian()) {
       // E'' = k (grad theta grad theta^T + (theta - theta_bar) Hess theta)
-      out.hessian = h.stiffness * (a.gradient * a.gradient.transpose() + d * a.hessian);
-      // theta is translation invariant: the 9 x 9 reduced projection equals project_psd<12>
-      project_psd_translation_invariant<4>(out.hessian, req.projection);
+      if (gauss_newton_ && req.projection != HessianProjection::none) {
+        // Gauss-Newton: k grad theta grad theta^T, PSD by construction and exact at the rest angle
+        out.hessian = h.stiffness * (a.gradient * a.gradient.transpose());
+      } else {
+        out.hessian = h.stiffness * (a.gradient * a.gradient.transpose() + d * a.hessian);
+        // theta is translation invariant: the 9 x 9 reduced projection equals project_psd<12>
+        project_psd_translation_invariant<4>(out.hessian, req.projection);
+      }
     }
     return true;
   }
@@ -170,6 +182,7 @@ public:
 private:
   std::vector<Hinge> hinges_;
   std::vector<std::array<int, 12>> dofs_;
+  bool gauss_newton_ = false;
 };
 
 /// Edge-adjacent triangle pairs of a triangle list: for every edge shared by exactly two triangles

@@ -79,9 +79,12 @@ struct IntegratorOptions {
   // pattern) to relative residual `reuse_tolerance`; when that fails (not PD, or more than
   // `reuse_max_iterations` iterations) the matrix is factorised afresh. The converged state obeys
   // the same Newton step criterion; only the path to it changes.
+  // Defaults measured on bench_elastic's umbrella-sized shell (4 frames, tolerance 1e-5): forcing
+  // term 1e-1 needs as many Newton iterations as 1e-2 with fewer CG iterations; a cap of 10 CG
+  // iterations beat 6, 20 and 40 (one factorisation costs about 30 preconditioned iterations there).
   bool reuse_factorization = false;
-  double reuse_tolerance = 1e-2;
-  int reuse_max_iterations = 20;
+  double reuse_tolerance = 1e-1;
+  int reuse_max_iterations = 10;
   LinearSolverKind linear_solver = LinearSolverKind::cholmod;
   double cg_tolerance = 1e-8;
   int cg_max_iterations = 20000;
