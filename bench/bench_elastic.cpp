@@ -4,7 +4,9 @@
 // of simulated time. Per frame: wall time, Newton iterations, share of the linear solves and of the
 // assembly; CHOLMOD (supernodal LLT, factorising every Newton iteration), CHOLMOD with factorisation
 // reuse (inexact Newton: CG preconditioned with the last factorisation, refactorising when that
-// stalls) and Jacobi-preconditioned CG (the thesis's choice), each with its error against a
+// stalls), for the shell also reuse + Gauss-Newton hinge Hessians ("+gn": k grad theta grad theta^T
+// instead of the eigen-projected hinge Hessian, HingeBending::set_gauss_newton) and
+// Jacobi-preconditioned CG (the thesis's choice), each with its error against a
 // converged reference run (CHOLMOD, Newton tolerance 1e-8) after the same frames, as max vertex
 // distance / model size, and the number of numeric factorisations per frame. Target: the shell at <= 0.25 s
 // per frame (the thesis: 7.27 s per frame for the umbrella on a 2.8 GHz CPU).
@@ -14,6 +16,7 @@
 
 #include "harness.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -29,8 +32,9 @@ struct RunStats {
 
 template <class Parts, class Setup>
 RunStats run(const ElasticScene& scene, IntegratorOptions opt, int frames, Setup&& setup,
-             const Eigen::VectorXd* ref) {
+             const Eigen::VectorXd* ref, bool gauss_newton = false) {
   auto model = build_model<Parts>(scene);
+  if constexpr (Parts::shells) std::get<HingeBending>(model.terms()).set_gauss_newton(gauss_newton);
   ImplicitEuler<decltype(model)> sim(model, opt);
   setup(sim);
   RunStats s;
@@ -79,12 +83,17 @@ void scene_rows(const std::string& name, const ElasticScene& scene, IntegratorOp
   const RunStats ref = run<Parts>(scene, ro, frames, setup, nullptr);
   double base = 0;
   const std::string direct = has_cholmod ? "cholmod" : "ldlt";
-  for (int variant = 0; variant < 3; ++variant) {
+  // variants: direct; direct + reuse; direct + reuse + Gauss-Newton hinge Hessians (shells only); CG
+  for (int variant = 0; variant < 4; ++variant) {
+    if (variant == 2 && !Parts::shells) continue;
     IntegratorOptions o = opt;
-    o.linear_solver = variant == 2 ? LinearSolverKind::cg : LinearSolverKind::cholmod;
-    o.reuse_factorization = variant == 1;
-    const RunStats s = run<Parts>(scene, o, frames, setup, &ref.q);
-    const std::string solver = variant == 0 ? direct : variant == 1 ? direct + "+reuse" : "cg";
+    o.linear_solver = variant == 3 ? LinearSolverKind::cg : LinearSolverKind::cholmod;
+    o.reuse_factorization = variant == 1 || variant == 2;
+    const RunStats s = run<Parts>(scene, o, frames, setup, &ref.q, variant == 2);
+    const std::string solver = variant == 0   ? direct
+                               : variant == 1 ? direct + "+reuse"
+                               : variant == 2 ? direct + "+reuse+gn"
+                                              : "cg";
     if (variant == 0) base = s.per_frame;
     const std::string key = name + "_" + solver;
     res.set(key + "_s_per_frame", s.per_frame);
@@ -161,7 +170,8 @@ int main(int argc, char** argv) {
   table.print();
   const std::string d = has_cholmod ? "cholmod" : "ldlt";
   const double shell =
-      std::min(res.get("shell6144_" + d + "_s_per_frame"), res.get("shell6144_" + d + "+reuse_s_per_frame"));
+      std::min({res.get("shell6144_" + d + "_s_per_frame"), res.get("shell6144_" + d + "+reuse_s_per_frame"),
+                res.get("shell6144_" + d + "+reuse+gn_s_per_frame")});
   std::printf("umbrella-sized shell: %.3f s per frame (target 0.25 s; thesis 7.27 s): %s\n", shell,
               shell <= 0.25 ? "met" : "missed");
   res.set("shell_target_s_per_frame", 0.25);

@@ -32,7 +32,9 @@ void project_psd(Eigen::Matrix<double, N, N>& H, HessianProjection mode) {
 /// with the orthonormal Helmert basis W (P x (P-1), columns orthogonal to (1, ..., 1)) and
 /// Q = W (x) I_3, H = Q (Q^T H Q) Q^T exactly, and the translations are eigenvectors of eigenvalue 0,
 /// which neither clamp nor absolute changes. For the 12 x 12 hinge Hessian a 9 x 9 eigenproblem
-/// (about 2.4x fewer flops). The caller guarantees translation invariance.
+/// (about 2.4x fewer flops in theory; measured 1.1-1.2x faster on the 9104 hinges of the
+/// umbrella-sized shell, the eigenvalue iteration dominating). The caller guarantees translation
+/// invariance.
 template <int P>
 void project_psd_translation_invariant(Eigen::Matrix<double, 3 * P, 3 * P>& H, HessianProjection mode) {
   static_assert(P >= 2);
