@@ -5,10 +5,11 @@
 // writes PNGs of the particles (3D: the middle slab, coloured by local density), PLY files of the 3D
 // particles and results/obstacle_flow.json.
 //
-//   ./examples/obstacle_flow [--out DIR] [--quick] [--scene disk|sphere|smooth|tunnel|all]
+//   ./examples/obstacle_flow [--out DIR] [--quick] [--scene disk|smooth|jagged|sphere|tunnel|all]
 //     disk    Fig. 11.7: steady flow past a disk, 30 x 15
 //     sphere  Fig. 12.7: steady flow past a sphere, 40 x 20 x 20
 //     smooth  Fig. 13.1: time-dependent flow past a disk, 60 x 20 (180 x 60 without --quick)
+//     jagged  Fig. 13.2: jagged obstacles (triangle, square, pentagon), 50 x 25 (150 x 75)
 //     tunnel  Fig. 13.5: time-dependent wind tunnel past a sphere, 40 x 20 x 20 (80 x 40 x 40)
 #include "obstacle_scenes.hpp"
 
@@ -42,6 +43,26 @@ int main(int argc, char** argv) {
       sc.rate = args.quick ? 8000 : 40000;
       const auto runs = obstacle_comparison(sc, res, t);
       write_obstacle_png(args.file("obstacle_smooth.png").string(), sc, runs);
+    }
+    if (want("jagged")) { // Fig. 13.2: jagged obstacles, time-dependent horizontal flow
+      const int nx = args.quick ? 50 : 150;
+      ObstacleScene<2> sc{"jagged", {nx, nx / 2}, 2.0 / nx, 0.2};
+      sc.steady = false;
+      sc.time = 2.0;
+      sc.dt = 2 * sc.h;
+      sc.rate = args.quick ? 8000 : 40000;
+      auto rotated = [](Vec<2> c, double a, double b, double angle, int sides) {
+        std::vector<Vec<2>> p;
+        for (int k = 0; k < sides; ++k) {
+          const double t = angle + 2 * M_PI * k / sides;
+          p.push_back(c + Vec<2>(a * std::cos(t), b * std::sin(t)));
+        }
+        return p;
+      };
+      sc.polygons = {rotated({0.45, 0.62}, 0.14, 0.14, 0.3, 3), rotated({0.5, 0.3}, 0.1, 0.1, 0.2, 4),
+                     rotated({0.8, 0.5}, 0.08, 0.08, 0.0, 5)};
+      const auto runs = obstacle_comparison(sc, res, t);
+      write_obstacle_png(args.file("obstacle_jagged.png").string(), sc, runs);
     }
     if (want("sphere")) {
       ObstacleScene<3> sc{"sphere", {40, 20, 20}, 1.0 / 20, 0.2};

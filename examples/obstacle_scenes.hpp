@@ -29,6 +29,7 @@
 #include "harness.hpp"
 #include "png.hpp"
 
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -49,6 +50,9 @@ struct ObstacleScene {
   /// 2D: ramp to the marching-squares polygon of the solver's level set (§11.2.3) instead of a fine
   /// polygon of the exact disk.
   bool level_set_polygon = false;
+  /// 2D jagged obstacles (Fig. 13.2): disjoint convex polygons (counter-clockwise) instead of the
+  /// disk; centre / radius then only place the trailing region.
+  std::vector<std::vector<Vec<D>>> polygons{};
   int divergence_points = 20000;
   int subcells = 3; ///< sub-cells per cell and axis for the statistics (§13.1 uses 3 in 2D)
 
@@ -59,6 +63,32 @@ struct ObstacleScene {
       c[a] = 0.5 * cells[a] * h;
     c[0] = 0.25 * cells[0] * h;
     return c;
+  }
+};
+
+/// The scene's solid as a signed distance (negative inside): the disk / sphere, or the union of
+/// the convex polygons (exact Euclidean distance: to the nearest edge, negative inside).
+template <int D>
+struct SceneSolid {
+  static constexpr int dimension = D;
+  const ObstacleScene<D>* sc;
+  [[nodiscard]] double distance(const Vec<D>& x) const {
+    if (sc->polygons.empty()) return (x - sc->centre()).norm() - sc->radius;
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& poly : sc->polygons) {
+      double d = std::numeric_limits<double>::infinity();
+      bool inside = true;
+      for (std::size_t k = 0; k < poly.size(); ++k) {
+        const Vec<D>& a = poly[k];
+        const Vec<D>& b = poly[(k + 1) % poly.size()];
+        const Vec<D> e = b - a;
+        const double t = std::clamp((x - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+        d = std::min(d, (a + t * e - x).norm());
+        inside = inside && (e[0] * (x[1] - a[1]) - e[1] * (x[0] - a[0])) > 0.0; // left of every edge
+      }
+      best = std::min(best, inside ? -d : d);
+    }
+    return best;
   }
 };
 
@@ -106,7 +136,7 @@ SmokeConfig<D> wind_tunnel(const ObstacleScene<D>& sc, CollisionPolicy policy) {
   Vec<D> lo = Vec<D>::Constant(0.02 * sc.h), hi;
   for (int a = 0; a < D; ++a)
     hi[a] = sc.cells[a] * sc.h - 0.02 * sc.h;
-  hi[0] = 0.5 * sc.h; // the inflow strip: the first half cell
+  hi[0] = std::max(0.5 * sc.h, sc.dt); // the inflow strip: what the unit inflow carries in per step
   cfg.emitters.emplace_back(lo, hi, sc.rate, 7);
   return cfg;
 }
@@ -117,7 +147,18 @@ SolidBoundary<D> obstacle_surface(const ObstacleScene<D>& sc) {
   const Vec<D> c = sc.centre();
   if constexpr (D == 2) {
     if (sc.level_set_polygon)
-      return SolidBoundary<D>::from_level_set(NodeLevelSet<D>::sample(sc.lattice(), Sphere<D>(c, sc.radius)));
+      return SolidBoundary<D>::from_level_set(NodeLevelSet<D>::sample(sc.lattice(), SceneSolid<D>{&sc}));
+    if (!sc.polygons.empty()) {
+      std::vector<Vec<D>> x;
+      std::vector<typename SolidBoundary<D>::Simplex> seg;
+      for (const auto& poly : sc.polygons) {
+        const int base = static_cast<int>(x.size()), n = static_cast<int>(poly.size());
+        x.insert(x.end(), poly.begin(), poly.end());
+        for (int k = 0; k < n; ++k)
+          seg.push_back({base + k, base + (k + 1) % n});
+      }
+      return SolidBoundary<D>(std::move(x), std::move(seg));
+    }
     const int n = std::max(64, static_cast<int>(2 * M_PI * sc.radius / sc.h * 8));
     std::vector<Vec<D>> p;
     for (int k = 0; k < n; ++k)
@@ -141,7 +182,7 @@ SolidBoundary<D> obstacle_surface(const ObstacleScene<D>& sc) {
 template <int D, class Builder>
 ObstacleOutcome run_obstacle(const ObstacleScene<D>& sc, const std::string& run, CollisionPolicy policy,
                              Builder&& builder) {
-  const Sphere<D> solid(sc.centre(), sc.radius);
+  const SceneSolid<D> solid{&sc};
   SmokeSolver<D> s(detail::wind_tunnel(sc, policy), solid);
   std::mt19937 rng(3);
   std::vector<Vec<D>> probe;
@@ -286,8 +327,9 @@ void write_obstacle_png(const std::string& path, const ObstacleScene<D>& sc,
     img.text(4, y0 + 2, sc.name + " " + runs[r].run, 1, 1);
     for (int y = 0; y < hgt; ++y)
       for (int x = 0; x < w; ++x) {
-        const double px = (x + 0.5) / scale * sc.h - c[0], py = (hgt - y - 0.5) / scale * sc.h - c[1];
-        if (px * px + py * py < sc.radius * sc.radius) img.set(x, y0 + cap + y, 2);
+        Vec<D> q = c;
+        q[0] = (x + 0.5) / scale * sc.h, q[1] = (hgt - y - 0.5) / scale * sc.h;
+        if (SceneSolid<D>{&sc}.distance(q) < 0.0) img.set(x, y0 + cap + y, 2);
       }
     std::vector<Vec<D>> slab;
     std::vector<bool> halted;
