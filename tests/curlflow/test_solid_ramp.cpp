@@ -296,3 +296,29 @@ TEST_CASE_TEMPLATE("solid proximity: bucket closest points equal brute force; fa
   CHECK(skipped > far / 2);
   MESSAGE("D=" << D << ": " << near << " near, " << far << " far of which " << skipped << " skip the search");
 }
+
+TEST_CASE_TEMPLATE("solid ramp: the velocity-only path equals the curl of the full potential jet", C, Case<2>,
+                   Case<3>) {
+  // velocity() skips every Hessian (the ambient field's own velocity far from solids, value +
+  // gradient jets at x and cp(x) in ramp zones); it must agree with curl_of(potential(x)), which the
+  // exactness tests above validate, to round-off of the B-spline sums (~1e2 eps |u|).
+  constexpr int D = C::D;
+  const auto lat = box_lattice<D>(D == 2 ? 20 : 12);
+  const auto f =
+      with_solids(random_flow<D>(lat, 9), round_surface<D>(centre<D>(0.45, 0.5), 0.2, D == 2 ? 60 : 16));
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  double worst = 0, umax = 0;
+  int zone = 0;
+  for (int k = 0; k < 4000; ++k) {
+    Vec<D> x;
+    for (int a = 0; a < D; ++a)
+      x[a] = U(rng);
+    const Vec<D> fast = f.velocity(x), full = curl_of<D>(f.potential(x));
+    worst = std::max(worst, (fast - full).norm());
+    umax = std::max(umax, full.norm());
+    zone += f.in_ramp_zone(x) ? 1 : 0;
+  }
+  CHECK(zone > 100); // the ramp zone is sampled, not only the far field
+  CHECK(worst <= 1e-13 * umax);
+}

@@ -135,6 +135,19 @@ public:
     return out;
   }
 
+  /// Value and full gradient (every axis) of every component of psi'(x), no Hessian: what the
+  /// velocity of the solid ramp needs (cheaper than potential_jet).
+  [[nodiscard]] PotentialJet<D> potential_gradient(const Vec<D>& x) const {
+    Axes ax;
+    prepare<1, true>(x, ax);
+    PotentialJet<D> out;
+    [&]<std::size_t... C>(std::index_sequence<C...>) {
+      ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), 1, true>(ax))), ...);
+    }
+    (std::make_index_sequence<components>{});
+    return out;
+  }
+
   /// True when x is closer than d0 to a ramped wall (the query then pays for the correction).
   [[nodiscard]] bool in_ramp_zone(const Vec<D>& x) const {
     const Lattice<D>& lat = psi_.lattice();

@@ -392,6 +392,7 @@ private:
   /// Faces with K vertices, then K - 1, ... 1 (so that on ties the larger face wins).
   template <int K>
   static void search(const Vec<D>& x, const std::array<Vec<D>, D>& v, bool full, ClosestPoint<D>& best) {
+    [[maybe_unused]] bool interior = false;
     for (unsigned F = 1; F < (1u << D); ++F) {
       if (std::popcount(F) != K) continue;
       std::array<int, K> idx{};
@@ -430,6 +431,9 @@ private:
         }
         if (!inside || mu[0] < 0.0) continue;
         q = v0 + E * cj;
+        // The projection onto the whole simplex's hull lies in the simplex: it is the closest point
+        // of the simplex, no lower face can be closer (and on ties the larger face wins anyway).
+        if constexpr (K == D) interior = true;
       }
       const double dist = (x - q).norm();
       if (!(dist < best.distance)) continue;
@@ -459,7 +463,8 @@ private:
         best.projector = 0.5 * (P + P.transpose());
       }
     }
-    if constexpr (K > 1) search<K - 1>(x, v, full, best);
+    if constexpr (K > 1)
+      if (!interior) search<K - 1>(x, v, full, best);
   }
 
   [[nodiscard]] std::int64_t cell_offset(const IVec<D>& i) const {

@@ -58,6 +58,11 @@ struct CurlFlowPotential {
   static constexpr int dimension = D;
   CurlFlow<D, N, Ramp> flow;
   [[nodiscard]] PotentialJet<D> potential(const Vec<D>& x) const { return flow.potential_jet(x); }
+  /// Optional fast paths AdditiveSolidRamp::velocity uses: no Hessian, and the plain curl.
+  [[nodiscard]] PotentialJet<D> potential_gradient(const Vec<D>& x) const {
+    return flow.potential_gradient(x);
+  }
+  [[nodiscard]] Vec<D> velocity(const Vec<D>& x) const { return flow.velocity(x); }
 };
 
 struct SolidRampOptions {
@@ -107,10 +112,27 @@ public:
     if (!prox_->near(x)) return a;
     const ClosestPoint<D> cp = prox_->closest(x);
     if (!cp.found() || !(cp.distance < d0_)) return a;
-    correct(x, cp, a);
+    correct<true>(x, cp, a);
     return a;
   }
-  [[nodiscard]] Vec<D> velocity(const Vec<D>& x) const { return curl_of<D>(potential(x)); }
+  /// The velocity alone (what particle tracing asks for): no Hessians anywhere -- the ambient
+  /// field's own velocity away from the solids, value + gradient jets at x and cp(x) in ramp zones.
+  /// Equal to curl_of(potential(x)) to round-off.
+  [[nodiscard]] Vec<D> velocity(const Vec<D>& x0) const {
+    const Vec<D> x = clamp(x0);
+    if (prox_->near(x)) {
+      const ClosestPoint<D> cp = prox_->closest(x);
+      if (cp.found() && cp.distance < d0_) {
+        PotentialJet<D> a = first_order(x);
+        correct<false>(x, cp, a);
+        return curl_of<D>(a);
+      }
+    }
+    if constexpr (requires { amb_.velocity(x); })
+      return amb_.velocity(x);
+    else
+      return curl_of<D>(amb_.potential(x));
+  }
   [[nodiscard]] Jacobian jacobian(const Vec<D>& x) const { return curl_jacobian_of<D>(potential(x)); }
   [[nodiscard]] Sample sample(const Vec<D>& x) const {
     const PotentialJet<D> j = potential(x);
@@ -156,10 +178,21 @@ private:
     return y;
   }
 
+  /// The ambient potential's value and gradient (the Hessian too when P has no cheaper path).
+  [[nodiscard]] PotentialJet<D> first_order(const Vec<D>& x) const {
+    if constexpr (requires { amb_.potential_gradient(x); })
+      return amb_.potential_gradient(x);
+    else
+      return amb_.potential(x);
+  }
+
+  /// a <- the jet of psi'' = psi - beta (g o cp) from the ambient jet a at x (eq. 12.12 / 12.13);
+  /// Hessian: also the second derivatives (for the velocity Jacobian), else value and gradient only.
+  template <bool Hessian>
   void correct(const Vec<D>& x, const ClosestPoint<D>& cp, PotentialJet<D>& a) const {
     using Mat = Eigen::Matrix<double, D, D>;
     const Mat& Pm = cp.projector;
-    const PotentialJet<D> G = amb_.potential(cp.point);
+    const PotentialJet<D> G = Hessian ? amb_.potential(cp.point) : first_order(cp.point);
     // Target psi_t o cp: value and (constant) gradient within the region.
     const auto& S = solids_->simplex(static_cast<std::size_t>(cp.simplex));
     Vec<C> tv = Vec<C>::Zero();
@@ -190,12 +223,14 @@ private:
     for (int c = 0; c < C; ++c) {
       const double g = G.value[c] - tv[c];
       const Vec<D> gg = Pm * G.gradient.row(c).transpose() - tg.row(c).transpose();
-      const Mat Hg = Pm * G.hessian[static_cast<std::size_t>(c)] * Pm;
       a.value[c] -= beta * g;
       a.gradient.row(c) -= (g * gb + beta * gg).transpose();
-      Mat H = a.hessian[static_cast<std::size_t>(c)] -
-              (g * Hb + gg * gb.transpose() + gb * gg.transpose() + beta * Hg);
-      a.hessian[static_cast<std::size_t>(c)] = 0.5 * (H + H.transpose());
+      if constexpr (Hessian) {
+        const Mat Hg = Pm * G.hessian[static_cast<std::size_t>(c)] * Pm;
+        Mat H = a.hessian[static_cast<std::size_t>(c)] -
+                (g * Hb + gg * gb.transpose() + gb * gg.transpose() + beta * Hg);
+        a.hessian[static_cast<std::size_t>(c)] = 0.5 * (H + H.transpose());
+      }
     }
   }
 
