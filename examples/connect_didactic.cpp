@@ -108,11 +108,12 @@ std::vector<Didactic> didactic_scenes() {
   }
   { // shell-solid curve: a held box with a fin standing on its top face (on a surface curve)
     auto m = box({0, -L / 2, -L / 2}, {L, L / 2, 0}, {2, 2, 1});
-    merge_into(m, sheet(L, L / 2, 2, 1, [](const Vec3& x) { return Vec3(x.x(), 0, x.y()); }), 1e-9);
+    // the fin leans (slope 0.3) so that gravity has a lever arm about the hinge
+    merge_into(m, sheet(L, L / 2, 2, 1, [](const Vec3& x) { return Vec3(x.x(), 0.3 * x.y(), x.y()); }), 1e-9);
     out.push_back({"curve_shell_solid",
                    m,
                    [](const Vec3& x) { return x.z() <= 1e-9; },
-                   {L, 0, L / 2},
+                   {L, 0.15 * L, L / 2},
                    ConnectionType::curve});
   }
   { // solid-solid curve: a held box and a second box sharing one of its edges
@@ -129,18 +130,18 @@ std::vector<Didactic> didactic_scenes() {
     merge_into(m, sheet(L, L, 2, 2, [&](const Vec3& x) { return Vec3(x.x(), x.y(), 0); }), 1e-9);
     merge_into(m,
                sheet(
-                   L, L / 2, 2, 1, [&](const Vec3& x) { return Vec3(x.x(), 0, x.y()); },
+                   L, L / 2, 2, 1, [&](const Vec3& x) { return Vec3(x.x(), 0.3 * x.y(), x.y()); },
                    material("fin", 1e6, 200, 1e-2)),
                1e-9);
     out.push_back({"curve_shell_shell",
                    m,
                    [](const Vec3& x) { return std::abs(x.z()) < 1e-9; },
-                   {L, 0, L / 2},
+                   {L, 0.15 * L, L / 2},
                    ConnectionType::curve});
   }
   { // surface: a stiff skin on the top face of a cantilevered box (no energy: compare with / without skin)
     auto m = box({0, -L / 4, -L / 8}, {2 * L, L / 4, 0}, {4, 1, 1});
-    out.push_back({"surface_shell_solid", m, left, {2 * L, 0, 0}, ConnectionType::surface});
+    out.push_back({"surface_shell_solid", m, left, {2 * L, L / 4, 0}, ConnectionType::surface});
   }
   return out;
 }
@@ -194,6 +195,7 @@ int main(int argc, char** argv) {
         if (r >= 0 && sc.held(mesh.position(s[0])) && sc.held(mesh.position(s[1]))) sim.pin_angle(r);
       }
       const int marker = vertex_at(mesh, sc.marker);
+      if (marker < 0) raise<input_error>("connect_didactic: scene ", sc.name, " has no vertex at its marker");
       FrameWriter out(args, sc.name + (on ? "_on" : "_off"), every);
       out.write(mesh, sim.dofs(), 0);
       const auto t0 = std::chrono::steady_clock::now();
