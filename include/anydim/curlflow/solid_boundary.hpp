@@ -27,6 +27,7 @@
 // Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
 #define ANYDIM_CURLFLOW_SOLID_BOUNDARY_INCLUDED 1
 #include <anydim/core/errors.hpp>
+#include <anydim/core/parallel.hpp>
 #include <anydim/core/vec.hpp>
 #include <anydim/grid/cut_cell.hpp>
 #include <anydim/grid/lattice.hpp>
@@ -327,6 +328,24 @@ public:
         });
       }
     }
+    // Nearest bounding boxes (to the cell centre) first: closest() then finds a small distance
+    // early and its bounding-box lower bound skips most of the remaining candidates. The order
+    // does not change the result (the search is exhaustive over the list).
+    parallel_for(
+        0, cells,
+        [&](std::int64_t o) {
+          const auto b = list_.begin() + start_[static_cast<std::size_t>(o)],
+                     e = list_.begin() + start_[static_cast<std::size_t>(o) + 1];
+          if (e - b < 2) return;
+          Vec<D> c;
+          std::int64_t r = o;
+          for (int a = 0; a < D; ++a) {
+            c[a] = lat_.origin()[a] + (static_cast<double>(r % lat_.cells(a)) + 0.5) * lat_.h();
+            r /= lat_.cells(a);
+          }
+          std::sort(b, e, [&](int s, int t) { return box_gap(c, s) < box_gap(c, t); });
+        },
+        64);
   }
   /// The proximity refers to the boundary: a temporary would dangle.
   SolidProximity(SolidBoundary<D>&&, const Lattice<D>&, double) = delete;
@@ -351,13 +370,7 @@ public:
     int arg = -1;
     for (auto k = start_[static_cast<std::size_t>(o)]; k < start_[static_cast<std::size_t>(o) + 1]; ++k) {
       const int t = list_[static_cast<std::size_t>(k)];
-      const auto& bb = box_[static_cast<std::size_t>(t)];
-      double lb = 0.0;
-      for (int a = 0; a < D; ++a) {
-        const double g = std::max({bb[0][a] - x[a], 0.0, x[a] - bb[1][a]});
-        lb += g * g;
-      }
-      if (lb >= best * best) continue;
+      if (box_gap(x, t) >= best * best) continue;
       ClosestPoint<D> c;
       search<D>(x, b_->corners(static_cast<std::size_t>(t)), false, c);
       if (c.distance < best) best = c.distance, arg = t;
@@ -465,6 +478,17 @@ private:
     }
     if constexpr (K > 1)
       if (!interior) search<K - 1>(x, v, full, best);
+  }
+
+  /// Squared distance from x to the bounding box of simplex t (0 inside it).
+  [[nodiscard]] double box_gap(const Vec<D>& x, int t) const {
+    const auto& bb = box_[static_cast<std::size_t>(t)];
+    double g2 = 0.0;
+    for (int a = 0; a < D; ++a) {
+      const double g = std::max({bb[0][a] - x[a], 0.0, x[a] - bb[1][a]});
+      g2 += g * g;
+    }
+    return g2;
   }
 
   [[nodiscard]] std::int64_t cell_offset(const IVec<D>& i) const {
