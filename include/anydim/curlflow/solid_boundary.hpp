@@ -19,11 +19,20 @@
 // projection with all mu >= 0 wins -- a generic rule for any simplex dimension. Within that region
 // cp(x) = v0 + P (x - v0) is affine with P = E G^-1 E^T the projector onto the face's span (P = 0 at a
 // vertex), so the Jacobian of cp is P and its second derivative vanishes: everything the analytic
-// velocity Jacobian of the ramp needs (curlflow/solid_ramp.hpp). Candidates come from a bucket grid
-// over a lattice: every cell lists the simplices whose bounding box comes within the search radius r
-// of the cell. A query whose cell lists nothing is farther than r from every solid and does no
-// closest-point work at all (DESIGN 1.9: particles far from solids skip the query; the lists are a
-// conservative sampled distance bound, like a narrow-band level set). Queries are thread safe.
+// velocity Jacobian of the ramp needs (curlflow/solid_ramp.hpp).
+//
+// Candidates come from a sparse two-level bucket grid over a lattice (ProximityOptions): every cell
+// near a solid owns k^D sub-buckets, each listing only the simplices that can be closest to one of
+// its points closer than the search radius r (a 1-Lipschitz bound from the exact distance at its
+// centre; build() documents the rule), sorted by their bounding-box distance from the centre. A
+// query whose sub-bucket lists nothing is farther than r from every solid and does no closest-point
+// work at all (DESIGN 1.9: particles far from solids skip the query; the lists are a conservative
+// sampled distance bound, like a narrow-band level set). A listed query scans its list with two
+// lower bounds (the sorted key, the bounding box) and a cheap squared point-simplex distance
+// (Ericson's region walk), and computes the derivative data for the winner only. Optionally
+// (ProximityBackend::cgal_aabb, 3D with ANYDIM_HAS_CGAL) CGAL's AABB tree answers the listed queries
+// instead; bench/bench_closest_point measures both (5120-triangle icosphere, d0 = h, ramp-zone
+// queries: the buckets are ~3x faster, so they are the default). Queries are thread safe.
 // Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
 #define ANYDIM_CURLFLOW_SOLID_BOUNDARY_INCLUDED 1
 #include <anydim/core/errors.hpp>
@@ -39,10 +48,18 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <unordered_map>
 #include <utility>
 #include <vector>
+
+#if defined(ANYDIM_HAS_CGAL)
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+#endif
 
 namespace anydim {
 
@@ -271,6 +288,85 @@ struct ClosestPoint {
   [[nodiscard]] bool found() const { return simplex >= 0; }
 };
 
+/// Which structure answers SolidProximity::closest (the bucket lists always answer near()).
+enum class ProximityBackend {
+  buckets,  ///< our own sparse two-level bucket grid (the default: measured faster, see the file comment)
+  cgal_aabb ///< CGAL's AABB tree with its kd-tree hint (3D only, needs ANYDIM_HAS_CGAL)
+};
+
+struct ProximityOptions {
+  /// Sub-buckets per lattice cell and axis in cells near a solid (1: cell-size lists).
+  int subdivision = 4;
+  ProximityBackend backend = ProximityBackend::buckets;
+};
+
+namespace detail::cf {
+/// Squared distance from x to the simplex with corners v (a segment in 2D, a triangle in 3D): the
+/// Voronoi-region walk of Ericson, Real-Time Collision Detection §5.1.5 (a handful of dot products;
+/// the candidate filter of SolidProximity::closest). Negative for a degenerate simplex whose
+/// interior region cannot be decided (the caller falls back to the generic face search).
+template <int D>
+double simplex_distance2(const Vec<D>& x, const std::array<Vec<D>, D>& v) {
+  if constexpr (D == 2) {
+    const Vec<D> ab = v[1] - v[0], ap = x - v[0];
+    const double l2 = ab.squaredNorm();
+    const double t = l2 > 0.0 ? std::clamp(ap.dot(ab) / l2, 0.0, 1.0) : 0.0;
+    return (ap - t * ab).squaredNorm();
+  } else {
+    const Vec<D>&a = v[0], &b = v[1], &c = v[2];
+    const Vec<D> ab = b - a, ac = c - a, ap = x - a;
+    const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+    if (d1 <= 0.0 && d2 <= 0.0) return ap.squaredNorm();
+    const Vec<D> bp = x - b;
+    const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+    if (d3 >= 0.0 && d4 <= d3) return bp.squaredNorm();
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return (ap - (d1 / (d1 - d3)) * ab).squaredNorm();
+    const Vec<D> cp = x - c;
+    const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+    if (d6 >= 0.0 && d5 <= d6) return cp.squaredNorm();
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return (ap - (d2 / (d2 - d6)) * ac).squaredNorm();
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0)
+      return (bp - ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b)).squaredNorm();
+    const double sum = va + vb + vc;
+    if (!(sum > 0.0)) return -1.0;
+    return (ap - (vb / sum) * ab - (vc / sum) * ac).squaredNorm();
+  }
+}
+
+#if defined(ANYDIM_HAS_CGAL)
+/// The triangles of a 3D SolidBoundary in a CGAL AABB tree (built once, queried read-only).
+struct CgalTriangleTree {
+  using Kernel = CGAL::Simple_cartesian<double>;
+  using Triangle = Kernel::Triangle_3;
+  using Primitive = CGAL::AABB_triangle_primitive<Kernel, std::vector<Triangle>::const_iterator>;
+  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
+  std::vector<Triangle> triangles;
+  Tree tree;
+  explicit CgalTriangleTree(const SolidBoundary<3>& b) {
+    triangles.reserve(b.simplex_count());
+    for (std::size_t t = 0; t < b.simplex_count(); ++t) {
+      const auto c = b.corners(t);
+      triangles.emplace_back(Kernel::Point_3(c[0][0], c[0][1], c[0][2]),
+                             Kernel::Point_3(c[1][0], c[1][1], c[1][2]),
+                             Kernel::Point_3(c[2][0], c[2][1], c[2][2]));
+    }
+    tree.insert(triangles.cbegin(), triangles.cend());
+    tree.build();
+    tree.accelerate_distance_queries();
+    // Force the lazy kd-tree hint now: later queries are then read-only (thread safe).
+    if (!triangles.empty()) (void)tree.closest_point_and_primitive(Kernel::Point_3(0, 0, 0));
+  }
+  [[nodiscard]] int closest(const Vec<3>& x) const {
+    const auto r = tree.closest_point_and_primitive(Kernel::Point_3(x[0], x[1], x[2]));
+    return static_cast<int>(r.second - triangles.cbegin());
+  }
+};
+#endif
+} // namespace detail::cf
+
 template <int D>
 requires GridDimension<D>
 class SolidProximity {
@@ -279,102 +375,48 @@ public:
 
   SolidProximity() = default;
   /// Bucket grid over `domain`'s cells for queries within `radius` of the solids (queries are
-  /// clamped to the domain box). Throws input_error for a non-positive radius.
-  SolidProximity(const SolidBoundary<D>& solids, const Lattice<D>& domain, double radius)
-      : b_(&solids), lat_(domain), r_(radius) {
-    if (!(radius > 0.0) || !std::isfinite(radius))
-      raise<input_error>("SolidProximity: search radius ", radius, " must be positive and finite");
-    std::int64_t cells = 1;
-    for (int a = 0; a < D; ++a)
-      cells *= lat_.cells(a);
-    start_.assign(static_cast<std::size_t>(cells) + 1, 0);
-    box_.resize(solids.simplex_count());
-    for (std::size_t t = 0; t < solids.simplex_count(); ++t) {
-      const auto c = solids.corners(t);
-      box_[t] = {c[0], c[0]};
-      for (const auto& p : c)
-        box_[t][0] = box_[t][0].cwiseMin(p), box_[t][1] = box_[t][1].cwiseMax(p);
-    }
-    // Two passes: count, then fill (CSR).
-    for (int pass = 0; pass < 2; ++pass) {
-      std::vector<std::int64_t> fill;
-      if (pass == 1) {
-        for (std::size_t c = 0; c < static_cast<std::size_t>(cells); ++c)
-          start_[c + 1] += start_[c];
-        list_.resize(static_cast<std::size_t>(start_.back()));
-        fill.assign(start_.begin(), start_.end() - 1);
-      }
-      for (std::size_t t = 0; t < solids.simplex_count(); ++t) {
-        IVec<D> lo{}, hi{};
-        bool empty = false;
-        const auto c = solids.corners(t);
-        for (int a = 0; a < D; ++a) {
-          double mn = c[0][a], mx = c[0][a];
-          for (const auto& p : c)
-            mn = std::min(mn, p[a]), mx = std::max(mx, p[a]);
-          const double g0 = (mn - r_ - lat_.origin()[a]) / lat_.h(),
-                       g1 = (mx + r_ - lat_.origin()[a]) / lat_.h();
-          lo[a] = static_cast<int>(std::max(0.0, std::floor(g0)));
-          hi[a] = static_cast<int>(std::min(double(lat_.cells(a)), std::floor(g1) + 1.0));
-          empty = empty || lo[a] >= hi[a];
-        }
-        if (empty) continue;
-        for_each_index<D>(lo, hi, [&](const IVec<D>& i) {
-          const std::int64_t o = cell_offset(i);
-          if (pass == 0)
-            ++start_[static_cast<std::size_t>(o) + 1];
-          else
-            list_[static_cast<std::size_t>(fill[static_cast<std::size_t>(o)]++)] = static_cast<int>(t);
-        });
-      }
-    }
-    // Nearest bounding boxes (to the cell centre) first: closest() then finds a small distance
-    // early and its bounding-box lower bound skips most of the remaining candidates. The order
-    // does not change the result (the search is exhaustive over the list).
-    parallel_for(
-        0, cells,
-        [&](std::int64_t o) {
-          const auto b = list_.begin() + start_[static_cast<std::size_t>(o)],
-                     e = list_.begin() + start_[static_cast<std::size_t>(o) + 1];
-          if (e - b < 2) return;
-          Vec<D> c;
-          std::int64_t r = o;
-          for (int a = 0; a < D; ++a) {
-            c[a] = lat_.origin()[a] + (static_cast<double>(r % lat_.cells(a)) + 0.5) * lat_.h();
-            r /= lat_.cells(a);
-          }
-          std::sort(b, e, [&](int s, int t) { return box_gap(c, s) < box_gap(c, t); });
-        },
-        64);
+  /// clamped to the domain box). Throws input_error for a non-positive radius, a subdivision below 1
+  /// and the CGAL backend in 2D or in a build without CGAL.
+  SolidProximity(const SolidBoundary<D>& solids, const Lattice<D>& domain, double radius,
+                 ProximityOptions options = {})
+      : b_(&solids), lat_(domain), r_(radius), opt_(options) {
+    build();
+  }
+  /// The same, sharing ownership of the boundary (the proximity can then outlive the caller's copy).
+  SolidProximity(std::shared_ptr<const SolidBoundary<D>> solids, const Lattice<D>& domain, double radius,
+                 ProximityOptions options = {})
+      : keep_(std::move(solids)), b_(keep_.get()), lat_(domain), r_(radius), opt_(options) {
+    if (!b_) raise<input_error>("SolidProximity: null boundary");
+    build();
   }
   /// The proximity refers to the boundary: a temporary would dangle.
-  SolidProximity(SolidBoundary<D>&&, const Lattice<D>&, double) = delete;
+  SolidProximity(SolidBoundary<D>&&, const Lattice<D>&, double, ProximityOptions = {}) = delete;
 
   [[nodiscard]] double radius() const { return r_; }
   [[nodiscard]] const Lattice<D>& lattice() const { return lat_; }
   [[nodiscard]] const SolidBoundary<D>& boundary() const { return *b_; }
+  [[nodiscard]] const ProximityOptions& options() const { return opt_; }
 
   /// False when x is certainly farther than the radius from every solid (no simplex listed).
   [[nodiscard]] bool near(const Vec<D>& x) const {
-    const std::int64_t o = cell_offset(cell_of(x));
-    return start_[static_cast<std::size_t>(o) + 1] > start_[static_cast<std::size_t>(o)];
+    const std::int64_t l = leaf_of(x);
+    return l >= 0 && start_[static_cast<std::size_t>(l) + 1] > start_[static_cast<std::size_t>(l)];
   }
 
-  /// Closest point on the solids among the simplices listed for x's cell: exact whenever the true
-  /// distance is below the radius; found() is false when nothing is listed. Candidates whose
-  /// bounding box is farther than the best distance so far are skipped, and the derivative data
-  /// are computed for the winner only.
+  /// Closest point on the solids: exact whenever the true distance is below the radius; found() is
+  /// false when nothing is listed for x. Buckets: among the simplices listed for x's sub-bucket,
+  /// skipping those whose bounding box or supporting plane is farther than the best distance so far;
+  /// the derivative data are computed for the winner only. CGAL: the AABB tree's closest primitive.
   [[nodiscard]] ClosestPoint<D> closest(const Vec<D>& x) const {
-    const std::int64_t o = cell_offset(cell_of(x));
-    double best = std::numeric_limits<double>::infinity();
-    int arg = -1;
-    for (auto k = start_[static_cast<std::size_t>(o)]; k < start_[static_cast<std::size_t>(o) + 1]; ++k) {
-      const int t = list_[static_cast<std::size_t>(k)];
-      if (box_gap(x, t) >= best * best) continue;
-      ClosestPoint<D> c;
-      search<D>(x, b_->corners(static_cast<std::size_t>(t)), false, c);
-      if (c.distance < best) best = c.distance, arg = t;
-    }
+    const std::int64_t l = leaf_of(x);
+    if (l < 0) return ClosestPoint<D>{};
+    const auto b = start_[static_cast<std::size_t>(l)], e = start_[static_cast<std::size_t>(l) + 1];
+    if (b == e) return ClosestPoint<D>{};
+#if defined(ANYDIM_HAS_CGAL)
+    if constexpr (D == 3)
+      if (cgal_) return on_simplex(x, cgal_->closest(x));
+#endif
+    const int arg = nearest(x, l);
     if (arg < 0) return ClosestPoint<D>{};
     return on_simplex(x, arg);
   }
@@ -395,13 +437,216 @@ public:
     }
     return i;
   }
-  /// Simplices listed for cell i.
-  [[nodiscard]] std::int64_t listed(const IVec<D>& i) const {
-    const std::int64_t o = cell_offset(i);
-    return start_[static_cast<std::size_t>(o) + 1] - start_[static_cast<std::size_t>(o)];
+  /// Simplices listed for the sub-bucket holding x.
+  [[nodiscard]] std::int64_t listed(const Vec<D>& x) const {
+    const std::int64_t l = leaf_of(x);
+    return l < 0 ? 0 : start_[static_cast<std::size_t>(l) + 1] - start_[static_cast<std::size_t>(l)];
+  }
+  /// Memory of the lists (entries), for benchmarks.
+  [[nodiscard]] std::size_t list_entries() const {
+    return list_.size();
   }
 
 private:
+  /// Two levels: lattice cells whose neighbourhood of radius rc = r + a meets a simplex's bounding
+  /// box own a block of k^D sub-buckets (a: the sub-bucket half-diagonal). For a sub-bucket of centre
+  /// c, d(c) over the cell's list is exact whenever d(c) < rc (every simplex within rc of c is
+  /// listed). d is 1-Lipschitz, so d(x) >= d(c) - a in the sub-bucket: d(c) - a >= r leaves it
+  /// empty (near() false: no search). Otherwise d(x) <= bound = min(d(c) + a, r) for every x that
+  /// needs an exact answer, and simplex t can be closest for such an x only if dist(c, t) - a <=
+  /// bound and its bounding box lies within bound of the sub-bucket: the list keeps those.
+  void build() {
+    const int k = opt_.subdivision;
+    if (k < 1) raise<input_error>("SolidProximity: subdivision ", k, " must be at least 1");
+    if (!(r_ > 0.0) || !std::isfinite(r_))
+      raise<input_error>("SolidProximity: search radius ", r_, " must be positive and finite");
+    const auto& solids = *b_;
+    std::int64_t cells = 1;
+    for (int a = 0; a < D; ++a)
+      cells *= lat_.cells(a);
+    box_.resize(solids.simplex_count());
+    for (std::size_t t = 0; t < solids.simplex_count(); ++t) {
+      const auto c = solids.corners(t);
+      box_[t] = {c[0], c[0]};
+      for (const auto& p : c)
+        box_[t][0] = box_[t][0].cwiseMin(p), box_[t][1] = box_[t][1].cwiseMax(p);
+    }
+    // Cell lists (CSR) of the simplices whose bounding box comes within rc = r + a of the cell, a the
+    // sub-bucket half-diagonal: two passes, count then fill.
+    const double s = lat_.h() / k, half_diag = 0.5 * s * std::sqrt(double(D)), rc = r_ + half_diag;
+    std::vector<std::int64_t> cstart(static_cast<std::size_t>(cells) + 1, 0);
+    std::vector<int> clist;
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<std::int64_t> fill;
+      if (pass == 1) {
+        for (std::size_t c = 0; c < static_cast<std::size_t>(cells); ++c)
+          cstart[c + 1] += cstart[c];
+        clist.resize(static_cast<std::size_t>(cstart.back()));
+        fill.assign(cstart.begin(), cstart.end() - 1);
+      }
+      for (std::size_t t = 0; t < solids.simplex_count(); ++t) {
+        IVec<D> lo{}, hi{};
+        bool empty = false;
+        for (int a = 0; a < D; ++a) {
+          const double g0 = (box_[t][0][a] - rc - lat_.origin()[a]) / lat_.h(),
+                       g1 = (box_[t][1][a] + rc - lat_.origin()[a]) / lat_.h();
+          lo[a] = static_cast<int>(std::max(0.0, std::floor(g0)));
+          hi[a] = static_cast<int>(std::min(double(lat_.cells(a)), std::floor(g1) + 1.0));
+          empty = empty || lo[a] >= hi[a];
+        }
+        if (empty) continue;
+        for_each_index<D>(lo, hi, [&](const IVec<D>& i) {
+          const std::int64_t o = cell_offset(i);
+          if (pass == 0)
+            ++cstart[static_cast<std::size_t>(o) + 1];
+          else
+            clist[static_cast<std::size_t>(fill[static_cast<std::size_t>(o)]++)] = static_cast<int>(t);
+        });
+      }
+    }
+    // Blocks of sub-buckets for the listed cells.
+    block_.assign(static_cast<std::size_t>(cells), -1);
+    std::vector<std::int64_t>& owner = owner_;
+    owner.clear();
+    for (std::int64_t o = 0; o < cells; ++o)
+      if (cstart[static_cast<std::size_t>(o) + 1] > cstart[static_cast<std::size_t>(o)]) {
+        block_[static_cast<std::size_t>(o)] = static_cast<std::int64_t>(owner.size());
+        owner.push_back(o);
+      }
+    sub_ = 1;
+    for (int a = 0; a < D; ++a)
+      sub_ *= k;
+    const auto nb = static_cast<std::int64_t>(owner.size());
+    std::vector<std::vector<int>> lists(static_cast<std::size_t>(nb * sub_));
+    parallel_for(
+        0, nb,
+        [&](std::int64_t bi) {
+          const std::int64_t o = owner[static_cast<std::size_t>(bi)];
+          const int* cb = clist.data() + cstart[static_cast<std::size_t>(o)];
+          const int* ce = clist.data() + cstart[static_cast<std::size_t>(o) + 1];
+          const IVec<D> ci = cell_index(o);
+          std::vector<double> dc(static_cast<std::size_t>(ce - cb));
+          for (std::int64_t j = 0; j < sub_; ++j) {
+            Vec<D> lo, c;
+            std::int64_t r = j;
+            for (int a = 0; a < D; ++a) {
+              lo[a] = lat_.origin()[a] + ci[a] * lat_.h() + static_cast<double>(r % k) * s;
+              c[a] = lo[a] + 0.5 * s;
+              r /= k;
+            }
+            double dmin = std::numeric_limits<double>::infinity();
+            for (const int* p = cb; p != ce; ++p) {
+              const double q = distance(c, *p);
+              dc[static_cast<std::size_t>(p - cb)] = q;
+              dmin = std::min(dmin, q);
+            }
+            // Farther than r everywhere in the sub-bucket: no list (near() is false there).
+            if (dmin - half_diag >= r_) continue;
+            const double bound = std::min(dmin + half_diag, r_);
+            auto& L = lists[static_cast<std::size_t>(bi * sub_ + j)];
+            for (const int* p = cb; p != ce; ++p)
+              if (dc[static_cast<std::size_t>(p - cb)] - half_diag <= bound &&
+                  box_box_gap(lo, s, *p) <= bound * bound)
+                L.push_back(*p);
+            // Nearest first: closest() then finds a small distance early and its lower bounds skip
+            // most of the remaining candidates (the search stays exhaustive over the list).
+            std::sort(L.begin(), L.end(), [&](int u, int v) { return box_gap(c, u) < box_gap(c, v); });
+          }
+        },
+        1);
+    start_.assign(lists.size() + 1, 0);
+    for (std::size_t l = 0; l < lists.size(); ++l)
+      start_[l + 1] = start_[l] + static_cast<std::int64_t>(lists[l].size());
+    list_.resize(static_cast<std::size_t>(start_.back()));
+    key_.resize(list_.size());
+    parallel_for(
+        0, static_cast<std::int64_t>(lists.size()),
+        [&](std::int64_t l) {
+          const Vec<D> c = leaf_centre(l);
+          auto k0 = static_cast<std::size_t>(start_[static_cast<std::size_t>(l)]);
+          for (const int t : lists[static_cast<std::size_t>(l)]) {
+            list_[k0] = t;
+            key_[k0++] = std::sqrt(box_gap(c, t));
+          }
+        },
+        256);
+    if (opt_.backend == ProximityBackend::cgal_aabb) {
+#if defined(ANYDIM_HAS_CGAL)
+      if constexpr (D == 3)
+        cgal_ = std::make_shared<const detail::cf::CgalTriangleTree>(solids);
+      else
+        raise<input_error>("SolidProximity: the CGAL AABB backend is 3D only");
+#else
+      raise<input_error>("SolidProximity: the CGAL AABB backend needs a build with CGAL (ANYDIM_HAS_CGAL)");
+#endif
+    }
+  }
+
+  /// The nearest simplex to x among sub-bucket l's list (-1: none). Exhaustive with lower-bound
+  /// skips: the list is sorted by the bounding-box distance key_ from the sub-bucket centre c, and
+  /// |x - t's box| >= key - |x - c| (distance to a convex set is 1-Lipschitz), so the scan stops at
+  /// the first key beyond best + |x - c|; a bounding box farther than the best distance is skipped.
+  [[nodiscard]] int nearest(const Vec<D>& x, std::int64_t l) const {
+    const auto b = static_cast<std::size_t>(start_[static_cast<std::size_t>(l)]),
+               e = static_cast<std::size_t>(start_[static_cast<std::size_t>(l) + 1]);
+    const double dxc = (x - leaf_centre(l)).norm();
+    double best = std::numeric_limits<double>::infinity(), best2 = best;
+    int arg = -1;
+    for (std::size_t k = b; k < e; ++k) {
+      if (key_[k] - dxc >= best) break;
+      const int t = list_[k];
+      if (box_gap(x, t) >= best2) continue;
+      const double d2 = distance2(x, t);
+      if (d2 < best2) best2 = d2, best = std::sqrt(d2), arg = t;
+    }
+    return arg;
+  }
+
+  /// Squared distance from x to simplex t (fast path; the generic face search for degenerate ones).
+  [[nodiscard]] double distance2(const Vec<D>& x, int t) const {
+    const auto v = b_->corners(static_cast<std::size_t>(t));
+    const double d2 = detail::cf::simplex_distance2<D>(x, v);
+    if (d2 >= 0.0) return d2;
+    ClosestPoint<D> c;
+    search<D>(x, v, false, c);
+    return c.distance * c.distance;
+  }
+  [[nodiscard]] double distance(const Vec<D>& x, int t) const {
+    return std::sqrt(distance2(x, t));
+  }
+
+  /// Centre of sub-bucket l.
+  [[nodiscard]] Vec<D> leaf_centre(std::int64_t l) const {
+    const int k = opt_.subdivision;
+    const IVec<D> ci = cell_index(owner_[static_cast<std::size_t>(l / sub_)]);
+    std::int64_t r = l % sub_;
+    Vec<D> c;
+    const double s = lat_.h() / k;
+    for (int a = 0; a < D; ++a) {
+      c[a] = lat_.origin()[a] + ci[a] * lat_.h() + (static_cast<double>(r % k) + 0.5) * s;
+      r /= k;
+    }
+    return c;
+  }
+
+  /// The sub-bucket of x (-1: its cell lists nothing).
+  [[nodiscard]] std::int64_t leaf_of(const Vec<D>& x) const {
+    IVec<D> i, j;
+    const int k = opt_.subdivision;
+    for (int a = 0; a < D; ++a) {
+      const double g = (x[a] - lat_.origin()[a]) / lat_.h();
+      const double gi = std::clamp(std::floor(g), 0.0, double(lat_.cells(a) - 1));
+      i[a] = static_cast<int>(gi);
+      j[a] = static_cast<int>(std::clamp(std::floor((g - gi) * k), 0.0, double(k - 1)));
+    }
+    const std::int64_t blk = block_[static_cast<std::size_t>(cell_offset(i))];
+    if (blk < 0) return -1;
+    std::int64_t s = 0;
+    for (int a = D - 1; a >= 0; --a)
+      s = s * k + j[a];
+    return blk * sub_ + s;
+  }
+
   /// Faces with K vertices, then K - 1, ... 1 (so that on ties the larger face wins).
   template <int K>
   static void search(const Vec<D>& x, const std::array<Vec<D>, D>& v, bool full, ClosestPoint<D>& best) {
@@ -497,12 +742,40 @@ private:
       o = o * lat_.cells(a) + i[a];
     return o;
   }
+  [[nodiscard]] IVec<D> cell_index(std::int64_t o) const {
+    IVec<D> i;
+    for (int a = 0; a < D; ++a) {
+      i[a] = static_cast<int>(o % lat_.cells(a));
+      o /= lat_.cells(a);
+    }
+    return i;
+  }
+  /// Squared gap between the cube [lo, lo + s]^D and the bounding box of simplex t.
+  [[nodiscard]] double box_box_gap(const Vec<D>& lo, double s, int t) const {
+    const auto& bb = box_[static_cast<std::size_t>(t)];
+    double g2 = 0.0;
+    for (int a = 0; a < D; ++a) {
+      const double g = std::max({bb[0][a] - (lo[a] + s), 0.0, lo[a] - bb[1][a]});
+      g2 += g * g;
+    }
+    return g2;
+  }
+
+  std::shared_ptr<const SolidBoundary<D>> keep_;
   const SolidBoundary<D>* b_ = nullptr;
   Lattice<D> lat_;
   double r_ = 0.0;
-  std::vector<std::int64_t> start_;
+  ProximityOptions opt_{};
+  std::int64_t sub_ = 1;            // sub-buckets per block (k^D)
+  std::vector<std::int64_t> block_; // per lattice cell: its block of sub-buckets, -1 for none
+  std::vector<std::int64_t> start_; // CSR over sub-buckets
   std::vector<int> list_;
+  std::vector<double> key_;                // per list entry: bounding-box distance from the sub-bucket centre
+  std::vector<std::int64_t> owner_;        // per block: its lattice cell
   std::vector<std::array<Vec<D>, 2>> box_; // bounding box per simplex
+#if defined(ANYDIM_HAS_CGAL)
+  std::shared_ptr<const detail::cf::CgalTriangleTree> cgal_;
+#endif
 };
 
 } // namespace anydim

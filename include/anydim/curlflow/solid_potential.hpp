@@ -32,6 +32,7 @@
 
 #include <cmath>
 #include <Eigen/SparseCore>
+#include <memory>
 #include <vector>
 
 namespace anydim {
@@ -92,8 +93,92 @@ inline double relative_constraint_residual(const Eigen::SparseMatrix<double>& A,
 }
 } // namespace detail::cf
 
+/// Eq. 12.11 for one SolidBoundary: the constraint matrix and the factorization of the regularized
+/// A A^T are built once (they depend on the mesh only), so a static solid pays only the refinement
+/// passes (sparse products and triangular solves) per set of ambient values.
+template <int D>
+class SolidPotentialSolver {
+public:
+  static constexpr int C = D == 2 ? 1 : 3;
+
+  explicit SolidPotentialSolver(const SolidBoundary<D>& b, const SolidPotentialOptions& options = {})
+      : opt_(options), n_(static_cast<Eigen::Index>(b.vertex_count()) * C), components_(b.components()) {
+    if (b.simplex_count() == 0) return;
+    A_ = detail::cf::solid_constraints(b);
+    At_ = A_.transpose();
+    row_norm_.resize(A_.rows());
+    for (Eigen::Index t = 0; t < A_.rows(); ++t)
+      row_norm_[t] = At_.col(t).norm();
+    Eigen::SparseMatrix<double> M = A_ * At_;
+    M = 0.5 * (M + Eigen::SparseMatrix<double>(M.transpose())); // exactly symmetric for the factorization
+    const double dmax = M.diagonal().cwiseAbs().maxCoeff();
+    Eigen::SparseMatrix<double> I(M.rows(), M.rows());
+    I.setIdentity();
+    M += (opt_.regularization * (dmax > 0.0 ? dmax : 1.0)) * I;
+    solver_ = std::make_shared<DirectSolver<double>>();
+    solver_->compute(M);
+  }
+
+  [[nodiscard]] Eigen::Index unknowns() const { return n_; }
+
+  /// The vertex potentials for ambient values psi_amb (vertex v, component c at v * C + c; C = 1 in
+  /// 2D, 3 in 3D). Throws input_error for a non-finite or mis-sized psi_amb.
+  [[nodiscard]] Eigen::VectorXd solve(const Eigen::VectorXd& psi_amb,
+                                      SolidPotentialReport* report = nullptr) const {
+    if (psi_amb.size() != n_)
+      raise<input_error>("solid_vertex_potentials: ", psi_amb.size(), " ambient values for ", n_,
+                         " unknowns");
+    for (Eigen::Index k = 0; k < n_; ++k)
+      if (!std::isfinite(psi_amb[k]))
+        raise<input_error>("solid_vertex_potentials: ambient potential of vertex ", k / C, " component ",
+                           k % C, " is not finite (", psi_amb[k], ")");
+    SolidPotentialReport rep;
+    rep.unknowns = n_;
+    rep.constraints = A_.rows();
+    rep.components = components_;
+    Eigen::VectorXd y = psi_amb;
+    if (rep.constraints == 0) {
+      if (report) *report = rep;
+      return y;
+    }
+    rep.initial_residual = detail::cf::relative_constraint_residual(A_, y, row_norm_);
+    double res = rep.initial_residual;
+    for (int it = 0; it < opt_.max_refinements && res > 0.0; ++it) {
+      const Eigen::VectorXd lambda = solver_->solve(Eigen::VectorXd(A_ * y));
+      const Eigen::VectorXd y2 = y - At_ * lambda;
+      const double r2 = detail::cf::relative_constraint_residual(A_, y2, row_norm_);
+      ++rep.refinements;
+      if (!(r2 < res)) {
+        if (r2 == res) y = y2;
+        break; // stalled at round-off
+      }
+      y = y2;
+      res = r2;
+    }
+    for (Eigen::Index k = 0; k < n_; ++k)
+      if (!std::isfinite(y[k]))
+        raise<solver_error>(
+            "solid_vertex_potentials: the constrained least-squares solve produced a non-finite "
+            "potential at vertex ",
+            k / C);
+    rep.constraint_residual = res;
+    rep.max_change = (y - psi_amb).cwiseAbs().maxCoeff();
+    if (report) *report = rep;
+    return y;
+  }
+
+private:
+  SolidPotentialOptions opt_;
+  Eigen::Index n_ = 0;
+  int components_ = 0;
+  Eigen::SparseMatrix<double> A_, At_;
+  Eigen::VectorXd row_norm_;
+  std::shared_ptr<DirectSolver<double>> solver_;
+};
+
 /// The vertex potentials of eq. 12.11 for ambient values psi_amb (vertex v, component c at
-/// v * C + c; C = 1 in 2D, 3 in 3D). Throws input_error for a non-finite or mis-sized psi_amb.
+/// v * C + c; C = 1 in 2D, 3 in 3D), factoring anew (SolidPotentialSolver reuses the factorization).
+/// Throws input_error for a non-finite or mis-sized psi_amb.
 template <int D>
 Eigen::VectorXd solid_vertex_potentials(const SolidBoundary<D>& b, const Eigen::VectorXd& psi_amb,
                                         SolidPotentialReport* report = nullptr,
@@ -102,58 +187,7 @@ Eigen::VectorXd solid_vertex_potentials(const SolidBoundary<D>& b, const Eigen::
   const Eigen::Index n = static_cast<Eigen::Index>(b.vertex_count()) * C;
   if (psi_amb.size() != n)
     raise<input_error>("solid_vertex_potentials: ", psi_amb.size(), " ambient values for ", n, " unknowns");
-  for (Eigen::Index k = 0; k < n; ++k)
-    if (!std::isfinite(psi_amb[k]))
-      raise<input_error>("solid_vertex_potentials: ambient potential of vertex ", k / C, " component ", k % C,
-                         " is not finite (", psi_amb[k], ")");
-  SolidPotentialReport rep;
-  rep.unknowns = n;
-  rep.constraints = static_cast<Eigen::Index>(b.simplex_count());
-  rep.components = b.components();
-  Eigen::VectorXd y = psi_amb;
-  if (rep.constraints == 0) {
-    if (report) *report = rep;
-    return y;
-  }
-  const Eigen::SparseMatrix<double> A = detail::cf::solid_constraints(b);
-  Eigen::VectorXd row_norm(A.rows());
-  {
-    const Eigen::SparseMatrix<double> At = A.transpose();
-    for (Eigen::Index t = 0; t < A.rows(); ++t)
-      row_norm[t] = At.col(t).norm();
-  }
-  Eigen::SparseMatrix<double> M = A * A.transpose();
-  M = 0.5 * (M + Eigen::SparseMatrix<double>(M.transpose())); // exactly symmetric for the factorization
-  const double dmax = M.diagonal().cwiseAbs().maxCoeff();
-  Eigen::SparseMatrix<double> I(M.rows(), M.rows());
-  I.setIdentity();
-  M += (options.regularization * (dmax > 0.0 ? dmax : 1.0)) * I;
-  DirectSolver<double> solver;
-  solver.compute(M);
-  rep.initial_residual = detail::cf::relative_constraint_residual(A, y, row_norm);
-  double res = rep.initial_residual;
-  for (int it = 0; it < options.max_refinements && res > 0.0; ++it) {
-    const Eigen::VectorXd lambda = solver.solve(Eigen::VectorXd(A * y));
-    const Eigen::VectorXd y2 = y - A.transpose() * lambda;
-    const double r2 = detail::cf::relative_constraint_residual(A, y2, row_norm);
-    ++rep.refinements;
-    if (!(r2 < res)) {
-      if (r2 == res) y = y2;
-      break; // stalled at round-off
-    }
-    y = y2;
-    res = r2;
-  }
-  for (Eigen::Index k = 0; k < n; ++k)
-    if (!std::isfinite(y[k]))
-      raise<solver_error>(
-          "solid_vertex_potentials: the constrained least-squares solve produced a non-finite "
-          "potential at vertex ",
-          k / C);
-  rep.constraint_residual = res;
-  rep.max_change = (y - psi_amb).cwiseAbs().maxCoeff();
-  if (report) *report = rep;
-  return y;
+  return SolidPotentialSolver<D>(b, options).solve(psi_amb, report);
 }
 
 } // namespace anydim

@@ -65,9 +65,19 @@ struct CurlFlowPotential {
   [[nodiscard]] Vec<D> velocity(const Vec<D>& x) const { return flow.velocity(x); }
 };
 
+/// What a static solid's ramps share across time steps: the surface, its closest-point structure
+/// and the factorization of eq. 12.11 (AdditiveSolidRamp::geometry()).
+template <int D>
+struct SolidRampGeometry {
+  std::shared_ptr<const SolidBoundary<D>> boundary;
+  std::shared_ptr<const SolidProximity<D>> proximity;
+  std::shared_ptr<const SolidPotentialSolver<D>> kkt;
+};
+
 struct SolidRampOptions {
   double influence_radius = 0.0; ///< d0; 0 means one cell width of the domain lattice (the thesis's h)
   SolidPotentialOptions kkt{};
+  ProximityOptions proximity{}; ///< closest-point structure (sub-buckets, backend)
 };
 
 /// u = curl psi'' of an ambient potential P with exact solid boundaries (see the file comment).
@@ -95,15 +105,31 @@ public:
     d0_ = opt_.influence_radius > 0.0 ? opt_.influence_radius : lat_.h();
     if (!(d0_ > 0.0) || !std::isfinite(d0_))
       raise<input_error>("AdditiveSolidRamp: influence radius ", d0_, " must be positive and finite");
-    prox_ = std::make_shared<const SolidProximity<D>>(*solids_, lat_, d0_);
-    Eigen::VectorXd amb(static_cast<Eigen::Index>(solids_->vertex_count()) * C);
-    for (std::size_t v = 0; v < solids_->vertex_count(); ++v) {
-      const PotentialJet<D> j = amb_.potential(clamp(solids_->vertex(v)));
-      for (int c = 0; c < C; ++c)
-        amb[static_cast<Eigen::Index>(v) * C + c] = j.value[c];
-    }
-    y_ = solid_vertex_potentials<D>(*solids_, amb, &report_, opt_.kkt);
+    prox_ = std::make_shared<const SolidProximity<D>>(solids_, lat_, d0_, opt_.proximity);
+    kkt_ = std::make_shared<const SolidPotentialSolver<D>>(*solids_, opt_.kkt);
+    solve_vertex_potentials();
   }
+
+  /// Around a new ambient potential with the geometry of an earlier ramp (the next time step of a
+  /// static solid): the closest-point structure and the factorization of eq. 12.11 are shared, only
+  /// the vertex potentials are solved anew. Throws input_error for an incomplete geometry, a
+  /// proximity radius below d0 or non-finite ambient values.
+  AdditiveSolidRamp(P ambient, SolidRampGeometry<D> g, const Lattice<D>& domain,
+                    SolidRampOptions options = {})
+      : amb_(std::move(ambient)), solids_(std::move(g.boundary)), lat_(domain), opt_(options),
+        prox_(std::move(g.proximity)), kkt_(std::move(g.kkt)) {
+    d0_ = opt_.influence_radius > 0.0 ? opt_.influence_radius : lat_.h();
+    if (!(d0_ > 0.0) || !std::isfinite(d0_))
+      raise<input_error>("AdditiveSolidRamp: influence radius ", d0_, " must be positive and finite");
+    if (!solids_ || !prox_ || !kkt_) raise<input_error>("AdditiveSolidRamp: incomplete SolidRampGeometry");
+    if (&prox_->boundary() != solids_.get() || prox_->radius() < d0_)
+      raise<input_error>("AdditiveSolidRamp: the geometry's proximity (radius ", prox_->radius(),
+                         ") does not serve this boundary with d0 = ", d0_);
+    solve_vertex_potentials();
+  }
+
+  /// The shared parts (see the constructor above).
+  [[nodiscard]] SolidRampGeometry<D> geometry() const { return {solids_, prox_, kkt_}; }
 
   /// The ramped potential psi'' and its derivatives.
   [[nodiscard]] PotentialJet<D> potential(const Vec<D>& x0) const {
@@ -170,6 +196,17 @@ public:
   [[nodiscard]] const Lattice<D>& domain() const { return lat_; }
 
 private:
+  /// y of eq. 12.11 from the ambient potential at the (clamped) vertices.
+  void solve_vertex_potentials() {
+    Eigen::VectorXd amb(static_cast<Eigen::Index>(solids_->vertex_count()) * C);
+    for (std::size_t v = 0; v < solids_->vertex_count(); ++v) {
+      const PotentialJet<D> j = amb_.potential(clamp(solids_->vertex(v)));
+      for (int c = 0; c < C; ++c)
+        amb[static_cast<Eigen::Index>(v) * C + c] = j.value[c];
+    }
+    y_ = kkt_->solve(amb, &report_);
+  }
+
   [[nodiscard]] Vec<D> clamp(const Vec<D>& x) const {
     Vec<D> y = x;
     const Vec<D> lo = lat_.origin(), hi = lat_.upper();
@@ -240,6 +277,7 @@ private:
   SolidRampOptions opt_;
   double d0_ = 0.0;
   std::shared_ptr<const SolidProximity<D>> prox_;
+  std::shared_ptr<const SolidPotentialSolver<D>> kkt_;
   Eigen::VectorXd y_;
   SolidPotentialReport report_{};
 };

@@ -5,7 +5,8 @@
 // ramping to the solid surface -- in 3D the original triangle mesh given at construction, in 2D that
 // or, when none is given, the polygon of the solid level set (built once on the first step: the solid
 // is static). The vertex potentials of eq. 12.11 are recomputed every step, timed as the stage
-// "solid potentials" after "psi construction".
+// "solid potentials" after "psi construction"; the closest-point structure and the factorization of
+// eq. 12.11 are built once (first step) and shared by the fields of later steps.
 #include <anydim/curlflow/solid_ramp.hpp>
 #include <anydim/fluid/curlflow_interpolation.hpp>
 
@@ -37,7 +38,15 @@ public:
               "SolidCurlFlowInterpolation: a 3D solid needs its triangle mesh (SolidBoundary::mesh)");
       }
     }
-    return with_solids(std::move(flow), solids_, opt_);
+    // A static solid: the closest-point structure and the factorization of eq. 12.11 are built on
+    // the first step and shared by every later field (only the vertex potentials change).
+    if (geometry_) {
+      const Lattice<D> lat = flow.lattice();
+      return Field(CurlFlowPotential<D, N>{std::move(flow)}, *geometry_, lat, opt_);
+    }
+    Field f = with_solids(std::move(flow), solids_, opt_);
+    geometry_ = f.geometry();
+    return f;
   }
 
   [[nodiscard]] const CurlFlowInterpolation<D, N>& base() const { return base_; }
@@ -47,6 +56,7 @@ private:
   CurlFlowInterpolation<D, N> base_;
   SolidBoundary<D> solids_;
   SolidRampOptions opt_;
+  std::optional<SolidRampGeometry<D>> geometry_;
 };
 
 } // namespace anydim
