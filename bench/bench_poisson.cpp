@@ -4,7 +4,9 @@
 // cut-cell face fractions. Prints iterations, seconds (set-up and solve), the ratio to MGPCG,
 // memory of the operator + preconditioner / factor, and the error against the reference solution
 // (CHOLMOD where it is affordable, n <= 64; otherwise MGPCG at 1e-12 relative residual).
-// Sizes: 64^3 and 128^3 (default), 32^3 and 64^3 (--quick), 256^3 added with --full.
+// Sizes: 64^3 and 128^3 (default), 32^3 and 64^3 (--quick), 256^3 added with --full (--only-256:
+// that case alone; its baseline is Eigen CG + Jacobi, IC's factorisation being prohibitive there).
+// MGPCG runs in double, and in mixed precision (MultigridPrecision::single: float V-cycle).
 // MGPCG runs with every thread TBB gives it and with one thread (the Eigen baselines are serial).
 #include <anydim/solver.hpp>
 
@@ -71,15 +73,20 @@ int threads_available() {
 /// MGPCG set-up + solve with `threads` threads; best of reps.
 template <class T>
 Row run_mgpcg(const LatticePoisson<3, T>& P, const DenseVector<T>& b, int threads, int reps,
-              const DenseVector<double>& xref, double tol) {
+              const DenseVector<double>& xref, double tol,
+              MultigridPrecision precision = MultigridPrecision::working) {
 #if defined(ANYDIM_HAS_TBB)
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
 #endif
   Row r;
-  r.method = std::string("MGPCG ") + (std::is_same_v<T, float> ? "float (tol 1e-5)" : "double") + " " +
-             std::to_string(threads) + "T";
+  r.method = std::string("MGPCG ") +
+             (std::is_same_v<T, float>
+                  ? "float (tol 1e-5)"
+                  : (precision == MultigridPrecision::single ? "mixed (float V-cycle)" : "double")) +
+             " " + std::to_string(threads) + "T";
   MultigridOptions o;
   o.tolerance = tol;
+  o.precision = precision;
   std::unique_ptr<MultigridPCG<3, T>> mg;
   const Timing ts = timed(reps, [&] { mg = std::make_unique<MultigridPCG<3, T>>(P, o); });
   DenseVector<T> x;
@@ -188,6 +195,7 @@ void case_run(bench::Args& args, bench::Results& res, int n, bool sphere) {
   const int nt = threads_available();
   rows.insert(rows.begin(), run_mgpcg<double>(P, b, nt, reps, xref, tol));
   if (nt > 1) rows.insert(rows.begin() + 1, run_mgpcg<double>(P, b, 1, reps, xref, tol));
+  rows.push_back(run_mgpcg<double>(P, b, nt, reps, xref, tol, MultigridPrecision::single));
   {
     LatticePoisson<3, float> Pf(P.extent());
     for (int a = 0; a < 3; ++a)
@@ -199,14 +207,14 @@ void case_run(bench::Args& args, bench::Results& res, int n, bool sphere) {
     // float: 1e-6 is at float's round-off floor for the residual of these problems; use 1e-5.
     rows.push_back(run_mgpcg<float>(Pf, b.cast<float>(), nt, reps, xref, 1e-5));
   }
-  if (!(args.has("--full") && n >= 256)) {
+  if (n < 256) {
     rows.push_back(run_eigen_cg<Eigen::IncompleteCholesky<double>>("Eigen CG + IncompleteCholesky", A, bc,
                                                                    xref, tol, 0));
     rows.push_back(
         run_eigen_cg<Eigen::DiagonalPreconditioner<double>>("Eigen CG + Jacobi", A, bc, xref, tol, 0));
-  } else {
-    rows.push_back(run_eigen_cg<Eigen::IncompleteCholesky<double>>("Eigen CG + IncompleteCholesky", A, bc,
-                                                                   xref, tol, 0));
+  } else { // 256^3: Jacobi only (IC at 128^3 already costs minutes; its factor at 256^3 would dominate)
+    rows.push_back(
+        run_eigen_cg<Eigen::DiagonalPreconditioner<double>>("Eigen CG + Jacobi", A, bc, xref, tol, 0));
   }
 
   // Ratios against MGPCG double on one thread (the baselines are serial): wall and CPU time.
@@ -246,6 +254,7 @@ int main(int argc, char** argv) {
   std::printf("threads available to MGPCG: %d\n", threads_available());
   std::vector<int> sizes = args.quick ? std::vector<int>{32, 64} : std::vector<int>{64, 128};
   if (args.has("--full")) sizes.push_back(256);
+  if (args.has("--only-256")) sizes = {256}; // the 256^3 case alone (minutes: Eigen CG + Jacobi)
   for (int n : sizes)
     for (bool sphere : {false, true})
       case_run(args, res, n, sphere);

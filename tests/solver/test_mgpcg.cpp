@@ -108,6 +108,44 @@ TEST_CASE_TEMPLATE("MultigridPCG matches the sparse direct solution", C, Case<2,
   }
 }
 
+TEST_CASE_TEMPLATE("mixed precision (float V-cycle) keeps double accuracy and the iteration count", DimT,
+                   Dim<2>, Dim<3>) {
+  constexpr int D = DimT::D;
+  // The float V-cycle perturbs z = M^-1 r by ~1e-7 relative to z (float round-off, relative to
+  // the current residual), so CG must still reach a tolerance far below float's epsilon: 1e-10
+  // here, and within 2 iterations of the double preconditioner (the perturbation only enters the
+  // search directions).
+  for (const std::string kind : {"nodal dirichlet", "closed box", "sphere, open wall", "sphere, closed"}) {
+    CAPTURE(kind);
+    DenseVector<double> b;
+    const auto P = make_problem<D, double>(kind, test_size(D), b);
+    MultigridOptions o;
+    o.tolerance = 1e-10;
+    MultigridPCG<D, double> dbl(P, o);
+    o.precision = MultigridPrecision::single;
+    MultigridPCG<D, double> mix(P, o);
+    CHECK_FALSE(dbl.preconditioner().mixed_precision());
+    CHECK(mix.preconditioner().mixed_precision());
+    CHECK(mix.levels() == dbl.levels());
+    DenseVector<double> xd, xm;
+    const SolveReport rd = dbl.solve(b, xd), rm = mix.solve(b, xm);
+    CHECK(rd.converged);
+    CHECK(rm.converged);
+    CHECK(rm.iterations <= rd.iterations + 2);
+    CHECK(test::true_relative_residual(P, b, xm) <= 2e-10);
+    // Both solutions meet 1e-10 on the same (projected) system: they agree to that order
+    // relative to the solution (x - x' = A^+ (r - r'), bounded by cond(A) * 2e-10 ~ 1e-7 at this size).
+    CHECK((xm - xd).norm() <= 1e-6 * xd.norm());
+  }
+  // Single precision asked of a float solver is the float solver itself (no second hierarchy).
+  DenseVector<float> bf;
+  const auto Pf = make_problem<D, float>("nodal dirichlet", test_size(D), bf);
+  MultigridOptions of;
+  of.precision = MultigridPrecision::single;
+  MultigridPCG<D, float> f(Pf, of);
+  CHECK_FALSE(f.preconditioner().mixed_precision());
+}
+
 TEST_CASE_TEMPLATE("MultigridPCG iteration counts are resolution independent, plain CG's are not", DimT,
                    Dim<2>, Dim<3>) {
   constexpr int D = DimT::D;

@@ -80,7 +80,9 @@ public:
         v.array() -= v.mean();
     };
 
-    Vector bp = b;
+    // Work vectors persist across solves (no per-solve allocation or first-touch page faults).
+    Vector& bp = bp_;
+    bp = b;
     const double b_full = std::sqrt(detail::squared_norm(b));
     if (proj) {
       project(bp);
@@ -95,7 +97,8 @@ public:
     }
     const double tol = opt_.tolerance * bn;
 
-    Vector r(n), z(n), p(n), q(n);
+    Vector &r = r_, &z = z_, &p = p_, &q = q_;
+    r.resize(n), z.resize(n), p.resize(n), q.resize(n);
     op_.apply(x, r);
     detail::residual_in_place(bp, r);
     if (proj) project(r);
@@ -187,6 +190,7 @@ private:
   Projector projector_{};
   int null_dim_ = 0;
   SolveReport report_{};
+  Vector bp_, r_, z_, p_, q_;
 };
 
 /// CG on an Eigen sparse matrix: models LinearSolver (compute(A), solve(b), report()).

@@ -82,12 +82,24 @@ void residual_in_place(const Eigen::Matrix<T, -1, 1>& b, Eigen::Matrix<T, -1, 1>
   });
 }
 
-/// First non-finite entry, or -1.
+/// First non-finite entry, or -1 (a parallel all-finite scan; the serial search runs only on failure).
 template <class T>
 std::int64_t first_non_finite(const Eigen::Matrix<T, -1, 1>& v) {
+  const double bad = reduce_chunks(
+      v.size(), [&](std::int64_t s, std::int64_t e) { return v.segment(s, e - s).allFinite() ? 0.0 : 1.0; });
+  if (bad == 0.0) return -1;
   for (Eigen::Index i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i])) return i;
   return -1;
+}
+
+/// out = in cast to out's scalar (mixed-precision preconditioning), in parallel; out is resized.
+template <class S, class T>
+void cast_into(const Eigen::Matrix<S, -1, 1>& in, Eigen::Matrix<T, -1, 1>& out) {
+  out.resize(in.size());
+  for_chunks(in.size(), [&](std::int64_t s, std::int64_t e) {
+    out.segment(s, e - s) = in.segment(s, e - s).template cast<T>();
+  });
 }
 
 } // namespace anydim::detail
