@@ -123,7 +123,11 @@ TEST_CASE_TEMPLATE("solid ramp: solid through a domain wall", C, Case<2>, Case<3
   const auto lat = box_lattice<D>(D == 2 ? 20 : 12);
   // Centred on the low-y wall: half of it lies outside the box; only points inside are tested.
   Vec<D> c = centre<D>(0.25, lat.origin()[1]);
-  const auto f = with_solids(random_flow<D>(lat, 7), round_surface<D>(c, 0.2, D == 2 ? 60 : 32));
+  // The plain correction (no wall blend): the random ambient potential ignores the solid, so the
+  // blend's contact-line growth (test_solid_wall.cpp) would dominate max|u| here.
+  SolidRampOptions o;
+  o.exact_walls = false;
+  const auto f = with_solids(random_flow<D>(lat, 7), round_surface<D>(c, 0.2, D == 2 ? 60 : 32), o);
   check_exact(f, "through wall", 61);
 }
 
@@ -265,36 +269,52 @@ TEST_CASE_TEMPLATE("solid proximity: bucket closest points equal brute force; fa
   const auto b = round_surface<D>(centre<D>(0.25, 0.4), 0.2, D == 2 ? 40 : 16, 0.3, 2)
                      .merged(box_surface<D>(centre<D>(0.55, 0.7), Vec<D>::Constant(0.08), 0.5));
   const double r = lat.h();
-  const SolidProximity<D> prox(b, lat, r);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> U(0.0, 1.0);
-  int near = 0, far = 0, skipped = 0;
-  double worst = 0;
-  for (int k = 0; k < 3000; ++k) {
-    Vec<D> x;
-    for (int a = 0; a < D; ++a)
-      x[a] = lat.origin()[a] + U(rng) * (lat.upper()[a] - lat.origin()[a]);
-    ClosestPoint<D> best;
-    for (std::size_t t = 0; t < b.simplex_count(); ++t) {
-      const auto c = prox.on_simplex(x, static_cast<int>(t));
-      if (c.distance < best.distance) best = c;
+  std::vector<ProximityOptions> variants = {
+      {1, ProximityBackend::buckets}, {2, ProximityBackend::buckets}, {3, ProximityBackend::buckets}};
+#if defined(ANYDIM_HAS_CGAL)
+  if constexpr (D == 3) variants.push_back({2, ProximityBackend::cgal_aabb});
+#endif
+  for (const auto& opt : variants) {
+    const SolidProximity<D> prox(b, lat, r, opt);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    int near = 0, far = 0, skipped = 0;
+    double worst = 0;
+    for (int k = 0; k < 3000; ++k) {
+      Vec<D> x;
+      for (int a = 0; a < D; ++a)
+        x[a] = lat.origin()[a] + U(rng) * (lat.upper()[a] - lat.origin()[a]);
+      ClosestPoint<D> best;
+      for (std::size_t t = 0; t < b.simplex_count(); ++t) {
+        const auto c = prox.on_simplex(x, static_cast<int>(t));
+        if (c.distance < best.distance) best = c;
+      }
+      if (best.distance < r) {
+        ++near;
+        REQUIRE(prox.near(x)); // the sub-bucket lists are a conservative distance bound
+        const auto c = prox.closest(x);
+        REQUIRE(c.found());
+        worst = std::max(worst, std::abs(c.distance - best.distance) + (c.point - best.point).norm());
+      } else {
+        ++far;
+        skipped += prox.near(x) ? 0 : 1;
+      }
     }
-    if (best.distance < r) {
-      ++near;
-      REQUIRE(prox.near(x)); // the bucket lists are a conservative distance bound
-      const auto c = prox.closest(x);
-      worst = std::max(worst, std::abs(c.distance - best.distance) + (c.point - best.point).norm());
-    } else {
-      ++far;
-      skipped += prox.near(x) ? 0 : 1;
-    }
+    INFO("subdivision " << opt.subdivision << (opt.backend == ProximityBackend::cgal_aabb ? " (CGAL)" : ""));
+    CHECK(near > 200);
+    // Winner data from the same generic face search: identical up to ties between simplices sharing
+    // the closest point (then both give the same point up to a few ulps of the unit box: 1e-15).
+    CHECK(worst <= 1e-15);
+    // Most far queries list no simplex at all (the bound is one sub-bucket coarse).
+    CHECK(skipped > far / 2);
+    MESSAGE("D=" << D << " k=" << opt.subdivision << ": " << near << " near, " << far << " far of which "
+                 << skipped << " skip the search");
   }
-  CHECK(near > 200);
-  // Same candidate arithmetic: identical up to ties between simplices sharing the closest point.
-  CHECK(worst <= 1e-15);
-  // Most far queries list no simplex at all (the bound is one cell coarse).
-  CHECK(skipped > far / 2);
-  MESSAGE("D=" << D << ": " << near << " near, " << far << " far of which " << skipped << " skip the search");
+  CHECK_THROWS_AS((void)SolidProximity<D>(b, lat, r, ProximityOptions{0, ProximityBackend::buckets}),
+                  input_error);
+  if constexpr (D == 2)
+    CHECK_THROWS_AS((void)SolidProximity<D>(b, lat, r, ProximityOptions{1, ProximityBackend::cgal_aabb}),
+                    input_error);
 }
 
 TEST_CASE_TEMPLATE("solid ramp: the velocity-only path equals the curl of the full potential jet", C, Case<2>,

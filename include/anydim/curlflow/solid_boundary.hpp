@@ -296,7 +296,7 @@ enum class ProximityBackend {
 
 struct ProximityOptions {
   /// Sub-buckets per lattice cell and axis in cells near a solid (1: cell-size lists).
-  int subdivision = 4;
+  int subdivision = 2;
   ProximityBackend backend = ProximityBackend::buckets;
 };
 

@@ -27,16 +27,35 @@
 // ambient evaluation (DESIGN 1.9); a query in the ramp zone costs two ambient evaluations (x, cp)
 // and the closest-point search. Queries are clamped to the domain box (as CurlFlow does).
 //
-// Near a box wall that a solid touches, the wall and the solid ramps overlap: the solid surface
-// stays exact (the solid correction is applied last), the wall is exact outside the solid's ramp
-// zone only (inside it the wall leaks by the tangential derivative of the solid correction: measured
-// 2.5% of max|u| for a cut-cell flow past a disk centred on a wall, 17-21% for a random ambient
-// potential that ignores the solid).
+// Near a box wall that a solid touches, the wall and the solid ramps overlap. The plain correction
+// beta (g o cp) would make the wall leak inside the solid's ramp zone by its tangential derivative
+// (measured before the fix: 2.5% of max|u| for a cut-cell flow past a disk centred on a wall, 17-21%
+// for a random ambient potential that ignores the solid). So within d0 of a wall that the ambient
+// potential ramps exactly (P::ramped_wall: CurlFlowPotential forwards CurlFlow::ramped) the weight
+// beta becomes beta m, m = a / (a + b - a b) with a the wall ramp product (0 on the wall) and
+// b = 1 - beta (0 on the solid): m = 0 on the wall (psi'' = psi there: the wall is exact), m = 1 on
+// the solid surface (psi'' = psi_t there: the solid is exact), m = 1 wherever no such wall is within
+// d0 (eq. 12.12 unchanged). Both conditions then hold to round-off (tests/curlflow/test_solid_wall:
+// wall leak 0 at 1e4 wall points, from 0.6 % (2D cut-cell flow) and 11-32 % (random ambient) with the
+// plain ramp). The price: grad m grows like 1 / dist near the contact line (a = b = 0), so the
+// velocity there grows like |g| / dist, g the mismatch of the two targets at the contact. For a
+// projected flow past the solid g is small there (2D cut-cell ball on the wall: max|u| unchanged,
+// 1.321 with and without the blend); for a random ambient potential that ignores the solid, max|u|
+// rose from 42 to 101 (2D) and from 47 to 1198 (3D) within 0.006 d0 of the wall.
+// SolidRampOptions::exact_walls = false restores the plain correction.
 //
-// Smoothness: the ramp composes the ambient gradient at cp along every axis. CurlFlow<3, N>'s
-// psi_a is degree N - 1 along its own axis a, so for N = 2 d psi_a / dx_a is piecewise constant and
-// the ramped 3D velocity jumps where cp crosses a knot plane inside the ramp zone (N = 3 removes
-// these jumps; 2D potentials are degree N on both axes). Divergence free on either side.
+// Smoothness: the ramp composes the ambient gradient at cp along every axis (the P grad psi(cp) term
+// of eq. 12.13). CurlFlow<3, N>'s psi_a is degree N - 1 along its own axis a, so for N = 2 the
+// derivative d psi_a / dx_a is piecewise constant with jumps on the planes x_a = (i + 1/2) h (the
+// edge-centre samples), and the ramped 3D velocity jumps by beta P_ba [d psi_a / dx_a] where cp
+// crosses such a plane inside the ramp zone. This is inherent to eq. 12.13 with the N = 2 kernel, not
+// a defect of the evaluation: the plain curl never uses d psi_a / dx_a, the correction must (P mixes
+// axes on a tilted face). Measured (16^3 grid, smooth analytic potential, 5120-triangle sphere of
+// radius 0.2, d0 = h, 881 crossings of the closest point through those planes inside triangle
+// regions): max jump 2.9 % of max|u| (1.8 % of h max|J|) at 16 cells per wavelength, 15 % (6.6 %)
+// at 5.3 cells per wavelength; no jump on the other knot planes, and none at all for N = 3 (below
+// 1e-8 max|u| across 2e-9, i.e. continuous). 2D potentials are degree N on both axes: no such
+// jumps. Divergence free on either side.
 // Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
 #define ANYDIM_CURLFLOW_SOLID_RAMP_INCLUDED 1
 #include <anydim/baseline/curl_noise_concepts.hpp>
@@ -63,6 +82,8 @@ struct CurlFlowPotential {
     return flow.potential_gradient(x);
   }
   [[nodiscard]] Vec<D> velocity(const Vec<D>& x) const { return flow.velocity(x); }
+  /// The walls CurlFlow ramps exactly (the solid ramp keeps them exact, see AdditiveSolidRamp).
+  [[nodiscard]] bool ramped_wall(int axis, int side) const { return flow.ramped(axis, side); }
 };
 
 /// What a static solid's ramps share across time steps: the surface, its closest-point structure
@@ -78,6 +99,9 @@ struct SolidRampOptions {
   double influence_radius = 0.0; ///< d0; 0 means one cell width of the domain lattice (the thesis's h)
   SolidPotentialOptions kkt{};
   ProximityOptions proximity{}; ///< closest-point structure (sub-buckets, backend)
+  /// Keep the walls the ambient potential ramps exactly exact inside the solid's ramp zone (the wall
+  /// blend of the file comment); false: the plain eq. 12.12 correction everywhere.
+  bool exact_walls = true;
 };
 
 /// u = curl psi'' of an ambient potential P with exact solid boundaries (see the file comment).
@@ -196,8 +220,13 @@ public:
   [[nodiscard]] const Lattice<D>& domain() const { return lat_; }
 
 private:
-  /// y of eq. 12.11 from the ambient potential at the (clamped) vertices.
+  /// y of eq. 12.11 from the ambient potential at the (clamped) vertices; the walls the ambient
+  /// potential ramps exactly (P::ramped_wall, when it has one).
   void solve_vertex_potentials() {
+    if constexpr (requires { amb_.ramped_wall(0, 0); })
+      for (int a = 0; a < D && opt_.exact_walls; ++a)
+        for (int side = 0; side < 2; ++side)
+          walls_[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)] = amb_.ramped_wall(a, side);
     Eigen::VectorXd amb(static_cast<Eigen::Index>(solids_->vertex_count()) * C);
     for (std::size_t v = 0; v < solids_->vertex_count(); ++v) {
       const PotentialJet<D> j = amb_.potential(clamp(solids_->vertex(v)));
@@ -253,10 +282,11 @@ private:
       n = solids_->normal(static_cast<std::size_t>(cp.simplex));
     }
     const double r = d / d0_;
-    const double beta = 1.0 - Ramp::value(r);
+    double beta = 1.0 - Ramp::value(r);
     const double r1 = Ramp::derivative(r) / d0_, r2 = Ramp::second_derivative(r) / (d0_ * d0_);
-    const Vec<D> gb = -r1 * n;
-    const Mat Hb = -r2 * (n * n.transpose()) - r1 * Hd;
+    Vec<D> gb = -r1 * n;
+    Mat Hb = -r2 * (n * n.transpose()) - r1 * Hd;
+    blend_walls<Hessian>(x, beta, gb, Hb);
     for (int c = 0; c < C; ++c) {
       const double g = G.value[c] - tv[c];
       const Vec<D> gg = Pm * G.gradient.row(c).transpose() - tg.row(c).transpose();
@@ -271,7 +301,58 @@ private:
     }
   }
 
+  /// Near a wall the ambient field ramps exactly (walls_), the solid weight beta becomes beta m with
+  /// m = a / (a + b - a b), a = prod_w Ramp(d_w / d0) over those walls (0 on them, 1 beyond d0) and
+  /// b = 1 - beta (0 on the solid): m = 0 on a wall away from the solid (psi'' = the ambient
+  /// potential there: the wall stays exact), m = 1 on the solid surface away from the wall and
+  /// wherever no wall is within d0 (the plain ramp of eq. 12.12). Value, gradient and (Hessian) second
+  /// derivatives of beta m by the chain and product rules; m := 1 at a contact point (a = b = 0).
+  template <bool Hessian>
+  void blend_walls(const Vec<D>& x, double& beta, Vec<D>& gb, Eigen::Matrix<double, D, D>& Hb) const {
+    using Mat = Eigen::Matrix<double, D, D>;
+    double A = 1.0;
+    Vec<D> gA = Vec<D>::Zero();
+    Mat HA = Mat::Zero();
+    bool any = false;
+    const Vec<D> lo = lat_.origin(), hi = lat_.upper();
+    for (int a = 0; a < D; ++a)
+      for (int side = 0; side < 2; ++side) {
+        if (!walls_[static_cast<std::size_t>(a)][static_cast<std::size_t>(side)]) continue;
+        const double dw = side == 0 ? x[a] - lo[a] : hi[a] - x[a];
+        if (!(dw < d0_)) continue;
+        any = true;
+        const double t = std::max(dw, 0.0) / d0_, sg = side == 0 ? 1.0 : -1.0;
+        const double v = Ramp::value(t), v1 = sg * Ramp::derivative(t) / d0_,
+                     v2 = Ramp::second_derivative(t) / (d0_ * d0_);
+        Vec<D> e = Vec<D>::Zero();
+        e[a] = 1.0;
+        if constexpr (Hessian)
+          HA = v * HA + v1 * (gA * e.transpose() + e * gA.transpose()) + A * v2 * (e * e.transpose());
+        gA = v * gA + A * v1 * e;
+        A *= v;
+      }
+    if (!any) return;
+    const double b = 1.0 - beta;
+    const Vec<D> gB = -gb;
+    const double den = A + b - A * b;
+    if (!(den > 1e-300)) return; // a contact point of the solid and the wall: m = 1
+    const double m = A / den, fa = b / (den * den), fb = -A * (1.0 - A) / (den * den);
+    const Vec<D> gm = fa * gA + fb * gB;
+    if constexpr (Hessian) {
+      const double d3 = den * den * den;
+      const double faa = -2.0 * b * (1.0 - b) / d3, fbb = 2.0 * A * (1.0 - A) * (1.0 - A) / d3,
+                   fab = (A - b + A * b) / d3;
+      const Mat HB = -Hb;
+      const Mat Hm = fa * HA + fb * HB + faa * (gA * gA.transpose()) + fbb * (gB * gB.transpose()) +
+                     fab * (gA * gB.transpose() + gB * gA.transpose());
+      Hb = m * Hb + beta * Hm + gb * gm.transpose() + gm * gb.transpose();
+    }
+    gb = m * gb + beta * gm;
+    beta *= m;
+  }
+
   P amb_;
+  std::array<std::array<bool, 2>, D> walls_{};
   std::shared_ptr<const SolidBoundary<D>> solids_;
   Lattice<D> lat_;
   SolidRampOptions opt_;
