@@ -123,6 +123,32 @@ TEST_CASE_TEMPLATE("a fluid at rest under gravity stays at rest: pressure balanc
   CHECK(worst < 1e-6 * rho * 9.81);
 }
 
+TEST_CASE_TEMPLATE("mixed-precision pressure solves reach 1e-10 through the working-precision fallback", T,
+                   Dim<2>, Dim<3>) {
+  constexpr int D = T::value;
+  // The hydrostatic scene above: with the float V-cycle alone, CG stagnated at 4.6e-10 (3D) and
+  // 1.2e-7 (2D) relative residual within 300 iterations. MultigridPCG then continues from its
+  // iterate with the double hierarchy, so the solve converges and the physics is unchanged.
+  const auto lat = anydim::test::box_lattice<D>(D == 2 ? 32 : 16);
+  const auto ls = NodeLevelSet<D>::sample(lat, sphere_solid<D>());
+  const CutCellGeometry<D> g(ls);
+  CutCellProjectionOptions po;
+  po.solver.precision = MultigridPrecision::single;
+  CutCellProjection<D> P(g, ExteriorBoundary<D>::closed_box(), {}, po);
+  FaceField<D> u(lat);
+  CellField<D> p(lat);
+  const double rho = 1.3, dt = 0.05;
+  Vec<D> gravity = Vec<D>::Zero();
+  gravity[D - 1] = -9.81;
+  for (int step = 0; step < 3; ++step) {
+    add_gravity(u, gravity, dt);
+    const auto rep = P.project(u, p, dt, rho);
+    CHECK(rep.solve.converged);
+    CHECK(rep.solve.relative_residual <= po.solver.tolerance);
+  }
+  CHECK(u.max_abs() < 1e-7 * 9.81 * dt); // as above
+}
+
 TEST_CASE_TEMPLATE("a uniform inflow through an empty wind tunnel stays uniform", T, Dim<2>, Dim<3>) {
   constexpr int D = T::value;
   const auto lat = anydim::test::box_lattice<D>(D == 2 ? 32 : 12);

@@ -8,7 +8,9 @@
 // corrected face. Used by sweep_potential(project_first), the convergence study of §13.5 and the
 // reconstruction comparisons of §13.4. Without open walls the problem is singular: the net flux
 // through the box must vanish (input_error otherwise).
+#include <anydim/core/parallel.hpp>
 #include <anydim/curlflow/boundary.hpp>
+#include <anydim/grid/exterior_derivative.hpp>
 #include <anydim/solver/lattice_poisson.hpp>
 #include <anydim/solver/mgpcg.hpp>
 
@@ -67,7 +69,7 @@ public:
     const auto div = divergence(u);
     Vector b(problem_.size());
     const auto& dv = div[0];
-    dv.for_each([&](const IVec<D>& i) { b[problem_.offset(i)] = -dv(i); });
+    parallel_for_each_index<D>(dv.extents(), [&](const IVec<D>& i) { b[problem_.offset(i)] = -dv(i); });
     if (!opt_.warm_start) q_.setZero(0);
     const SolveReport rep = solver_->solve(b, q_);
     if (!rep.converged && opt_.throw_on_failure)
@@ -79,7 +81,7 @@ public:
       auto& ua = normal_component(u, a);
       const int n = lat_.cells(a);
       const bool open_lo = bc_.type(a, 0) == WallType::open, open_hi = bc_.type(a, 1) == WallType::open;
-      ua.for_each([&](const IVec<D>& i) {
+      parallel_for_each_index<D>(ua.extents(), [&](const IVec<D>& i) {
         IVec<D> lo = i;
         lo[a] -= 1;
         const int k = i[a];

@@ -21,14 +21,17 @@
 // closed faces carry u = 0, for the raw one too. Nothing is divided by a
 // fraction. Floating components (no open wall) have the constant null space, which MultigridPCG
 // removes per component; their net prescribed wall flux must vanish (input_error otherwise).
+#include <anydim/core/parallel.hpp>
 #include <anydim/curlflow/boundary.hpp>
 #include <anydim/grid/cut_cell.hpp>
+#include <anydim/grid/exterior_derivative.hpp>
 #include <anydim/solver/lattice_poisson.hpp>
 #include <anydim/solver/mgpcg.hpp>
 
 #include <cmath>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace anydim {
 
@@ -171,22 +174,51 @@ public:
     Vector b(problem_.size()), q(problem_.size());
     const auto& act = problem_.active_mask();
     const auto F = flux_sums(u);
-    double bn2 = 0.0;
     const double isolated_tol = 1e-12 * (1.0 + u.max_abs());
-    for (std::int64_t o = 0; o < problem_.size(); ++o) {
-      const Index i = problem_.index(o);
-      const bool on = act[static_cast<std::size_t>(o)] != 0;
-      b[o] = on ? -F[0](i) : 0.0;
-      q[o] = on ? p[0](i) * to_q : 0.0;
-      if (!std::isfinite(b[o]))
-        raise<input_error>("CutCellProjection: velocity around cell ", detail::level_set_index_string<D>(i),
-                           " is not finite");
-      bn2 += b[o] * b[o];
-      // A cell without any open face cannot be corrected: its flux sum must already vanish.
-      if (!on && std::abs(F[0](i)) > isolated_tol)
-        raise<input_error>("CutCellProjection: cell ", detail::level_set_index_string<D>(i),
-                           " has a prescribed net flux ", F[0](i), " but no open face (unsolvable)");
+    // One parallel pass (slabs of the last axis) fills b and the warm start and flags bad cells;
+    // only when a flag is set does the serial pass below find and name the first one.
+    const int nk = lat.cells(D - 1);
+    std::vector<double> slab_b2(static_cast<std::size_t>(nk), 0.0);
+    std::vector<char> slab_bad(static_cast<std::size_t>(nk), 0);
+    parallel_for(
+        0, nk,
+        [&](std::int64_t k) {
+          Index lo{}, hi = lat.cells();
+          lo[D - 1] = static_cast<int>(k);
+          hi[D - 1] = static_cast<int>(k) + 1;
+          double s2 = 0.0;
+          bool bad = false;
+          for_each_index<D>(lo, hi, [&](const Index& i) {
+            const std::int64_t o = problem_.offset(i);
+            const bool on = act[static_cast<std::size_t>(o)] != 0;
+            const double f = F[0](i);
+            b[o] = on ? -f : 0.0;
+            q[o] = on ? p[0](i) * to_q : 0.0;
+            s2 += b[o] * b[o];
+            bad = bad || !std::isfinite(f) || (!on && std::abs(f) > isolated_tol);
+          });
+          slab_b2[static_cast<std::size_t>(k)] = s2;
+          slab_bad[static_cast<std::size_t>(k)] = bad ? 1 : 0;
+        },
+        1);
+    double bn2 = 0.0;
+    bool any_bad = false;
+    for (int k = 0; k < nk; ++k) {
+      bn2 += slab_b2[static_cast<std::size_t>(k)];
+      any_bad = any_bad || slab_bad[static_cast<std::size_t>(k)] != 0;
     }
+    if (any_bad)
+      for (std::int64_t o = 0; o < problem_.size(); ++o) {
+        const Index i = problem_.index(o);
+        const bool on = act[static_cast<std::size_t>(o)] != 0;
+        if (!std::isfinite(F[0](i)))
+          raise<input_error>("CutCellProjection: velocity around cell ", detail::level_set_index_string<D>(i),
+                             " is not finite");
+        // A cell without any open face cannot be corrected: its flux sum must already vanish.
+        if (!on && std::abs(F[0](i)) > isolated_tol)
+          raise<input_error>("CutCellProjection: cell ", detail::level_set_index_string<D>(i),
+                             " has a prescribed net flux ", F[0](i), " but no open face (unsolvable)");
+      }
     rep.rhs_norm = std::sqrt(bn2);
     // Warm start only when it is better than zero: ||b - A q0|| < ||b||. (A stale pressure for an
     // already projected field would leave CG a relative reduction below round-off.)
@@ -225,7 +257,7 @@ public:
       });
     }
     const double from_q = 1.0 / to_q;
-    p[0].for_each([&](const Index& i) {
+    parallel_for_each_index<D>(p[0].extents(), [&](const Index& i) {
       const std::int64_t o = problem_.offset(i);
       p[0](i) = act[static_cast<std::size_t>(o)] ? q[o] * from_q : 0.0;
     });
@@ -241,7 +273,7 @@ public:
       auto& ua = normal_component(u, a);
       const auto& w = normal_component(W_, a);
       const int n = lat.cells(a);
-      ua.for_each([&](const Index& i) {
+      parallel_for_each_index<D>(ua.extents(), [&](const Index& i) {
         const int side = i[a] == 0 ? 0 : (i[a] == n ? 1 : -1);
         if (side >= 0 && walls_.type(a, side) == WallType::closed)
           ua(i) = 0.0;

@@ -54,11 +54,15 @@ enum class MultigridSmoother { red_black_gauss_seidel, damped_jacobi };
 
 /// Arithmetic of the V-cycle. `working`: the solver's scalar. `single`: a float hierarchy inside a
 /// double solve (mixed precision) -- the fine operator, the Krylov vectors and the stopping test
-/// stay in double, so the solution meets the same relative-residual tolerance; only the
+/// stay in double, so a converged solve meets the same relative-residual tolerance; only the
 /// preconditioner (an approximate inverse anyway) is rounded to float, which halves the memory
-/// traffic of the V-cycle, the bulk of an iteration (measured ~1.6x per V-cycle at 128^3,
-/// bench_poisson). Its rounding perturbs z = M^-1 r by ~1e-7 relative to z, i.e. relative to the
-/// current residual, so CG's convergence is unaffected far below 1e-7 (test_mgpcg asserts 1e-10).
+/// traffic of the V-cycle (measured 1.2x per iteration at 128^3, bench_poisson). Where to use it:
+/// moderate tolerances (>= 1e-8 or so). test_mgpcg asserts 1e-10 within +2 iterations of double on
+/// Dirichlet, Neumann and cut-cell sphere problems, but on cut-cell problems with a large dynamic
+/// range (a hydrostatic pressure under gravity, test_fluid) CG stagnated near 1e-7 relative
+/// residual: the float round-off of the V-cycle is then no longer small against the residual.
+/// So the library default stays `working`; the Coulomb gauge (tolerance 1e-6, where only the
+/// potential's smoothness depends on it) and the vector Poisson baselines use `single`.
 enum class MultigridPrecision { working, single };
 
 struct MultigridOptions {
@@ -125,15 +129,31 @@ public:
     L0.finish_diagonal();
     single_.reset();
     if (opt_.precision == MultigridPrecision::single && !std::is_same_v<T, float>) {
-      // Mixed precision: this level 0 only applies the operator in T; the V-cycle runs on a
-      // float hierarchy of the same problem.
-      std::vector<T>().swap(L0.c);
+      // Mixed precision: this level 0 applies the operator in T (and keeps c, so that
+      // promote_to_working() can build the T hierarchy); the V-cycle runs on a float hierarchy.
       MultigridOptions inner = opt_;
       inner.precision = MultigridPrecision::working;
       single_ = std::make_unique<MultigridPreconditioner<D, float>>(problem, inner);
       return;
     }
-    L0.r.assign(static_cast<std::size_t>(L0.size), T(0));
+    build_hierarchy();
+  }
+
+  /// Mixed precision -> working precision: builds the T hierarchy from the fine level and drops
+  /// the float one (MultigridPCG's fallback when a mixed-precision solve does not converge).
+  void promote_to_working() {
+    if (!single_) return;
+    single_.reset();
+    DenseVector<float>().swap(rf_);
+    DenseVector<float>().swap(zf_);
+    opt_.precision = MultigridPrecision::working;
+    build_hierarchy();
+  }
+
+private:
+  void build_hierarchy() {
+    levels_.resize(1);
+    levels_[0].r.assign(static_cast<std::size_t>(levels_[0].size), T(0));
     while (static_cast<int>(levels_.size()) < opt_.max_levels &&
            levels_.back().active_count > opt_.coarsest_size && levels_.back().size > 1)
       coarsen();
@@ -142,6 +162,7 @@ public:
     build_coarsest();
   }
 
+public:
   [[nodiscard]] int levels() const { return single_ ? single_->levels() : static_cast<int>(levels_.size()); }
   [[nodiscard]] IVec<D> level_extent(int l) const {
     return single_ ? single_->level_extent(l) : levels_.at(static_cast<std::size_t>(l)).n;
@@ -444,7 +465,7 @@ public:
     CGOptions co;
     co.tolerance = opt_.tolerance;
     co.max_iterations = opt_.max_iterations;
-    co.throw_on_failure = opt_.throw_on_failure;
+    co.throw_on_failure = false; // solve() decides (after the mixed-precision fallback)
     state_->cg =
         Cg(detail::MgOperator<D, T>{&state_->mg}, detail::MgPreconditionerRef<D, T>{&state_->mg}, co);
     if (nf > 0) {
@@ -469,7 +490,26 @@ public:
           x[o] = T(0);
         }
     });
-    return state_->cg.solve(bm, x);
+    if (!state_->mg.mixed_precision()) return finish(state_->cg.solve(bm, x));
+    // Mixed precision: if the float V-cycle cannot carry CG to the tolerance (it can stagnate
+    // near 1e-7 on problems with a large dynamic range) or breaks down, continue from the
+    // current iterate with the working-precision hierarchy, once; the report counts both runs.
+    Vector x0 = x;
+    SolveReport first;
+    bool ok = false;
+    try {
+      first = state_->cg.solve(bm, x);
+      ok = first.converged;
+    } catch (const solver_error&) {
+      x = x0; // a breakdown (non-positive r.z) leaves no usable iterate
+    }
+    if (ok) return state_->last = first;
+    if (const auto i = detail::first_non_finite(x); i >= 0) x = x0;
+    state_->mg.promote_to_working();
+    SolveReport second = state_->cg.solve(bm, x);
+    second.iterations += first.iterations;
+    ++state_->fallbacks;
+    return finish(second);
   }
   /// Solves from a zero initial guess.
   Vector solve(const Vector& b) {
@@ -478,7 +518,10 @@ public:
     return x;
   }
 
-  [[nodiscard]] const SolveReport& report() const { return state_->cg.report(); }
+  [[nodiscard]] const SolveReport& report() const { return state_->last; }
+  /// Mixed-precision solves that fell back to the working-precision hierarchy (0 or 1: the
+  /// fallback is permanent for this solver).
+  [[nodiscard]] int precision_fallbacks() const { return state_->fallbacks; }
   [[nodiscard]] const MultigridOptions& options() const { return opt_; }
   [[nodiscard]] int levels() const { return state_->mg.levels(); }
   [[nodiscard]] int null_space_dimension() const { return state_->n_floating; }
@@ -489,6 +532,13 @@ public:
   }
 
 private:
+  SolveReport finish(const SolveReport& r) {
+    state_->last = r;
+    if (!r.converged && opt_.throw_on_failure)
+      raise<solver_error>("MultigridPCG: no convergence in ", r.iterations, " iterations (relative residual ",
+                          r.relative_residual, ", tolerance ", opt_.tolerance, ")");
+    return r;
+  }
   using Cg = ConjugateGradient<detail::MgOperator<D, T>, detail::MgPreconditionerRef<D, T>>;
   struct State {
     MultigridPreconditioner<D, T> mg;
@@ -496,6 +546,8 @@ private:
     std::vector<std::uint8_t> active;
     std::vector<int> label; // floating component per sample, -1 otherwise
     Vector bm;              // b with inactive entries zeroed
+    int fallbacks = 0;
+    SolveReport last{};
     std::vector<double> count;
     int n_floating = 0;
     void project(Vector& v) const {
