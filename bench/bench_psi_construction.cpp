@@ -16,6 +16,7 @@
 
 #include "harness.hpp"
 
+#include <chrono>
 #include <cstring>
 #include <random>
 
@@ -99,6 +100,13 @@ int main(int argc, char** argv) {
   std::vector<int> sizes = args.quick ? std::vector<int>{32, 48} : std::vector<int>{64, 128};
   if (full) sizes.push_back(150);
   const double tol = 1e-6;
+  // Every method's Poisson solves use the same MultigridPCG options: mixed precision (float
+  // V-cycle inside double CG, the library default) unless --double.
+  const MultigridPrecision precision =
+      args.has("--double") ? MultigridPrecision::working : MultigridPrecision::single;
+  std::printf("MultigridPCG precision for every method: %s\n",
+              precision == MultigridPrecision::single ? "mixed (float V-cycle)" : "double");
+  res.set("mixed_precision", precision == MultigridPrecision::single ? 1.0 : 0.0);
   const double bw = stream_bandwidth(args.reps);
   res.set("stream_copy_bandwidth_GBps", bw * 1e-9);
   std::printf("stream copy bandwidth: %.2f GB/s (read + write)\n\n", bw * 1e-9);
@@ -123,90 +131,92 @@ int main(int argc, char** argv) {
     PotentialOptions<3> po;
     po.gauge.tolerance = tol;
     po.gauge.max_iterations = 500;
+    po.gauge.precision = precision;
     po.divergence_tolerance = 1e-6;
     po.warm_start = false;
     PotentialSolver<3> ours(lat, po);
     ours.solve(u); // warm-up (first-touch of the buffers)
-    ours.timer().clear();
-    const int reps = n >= 128 ? std::min(args.reps, 2) : args.reps;
-    double best_total = 1e300;
-    std::map<std::string, double> stage;
-    long gauge_it = 0;
-    for (int r = 0; r < reps; ++r) {
-      ours.timer().clear();
-      ours.solve(u);
-      double total = 0;
-      for (const auto& s : {"check", "sweep", "boundary fix", "gauge"})
-        total += ours.timer().at(s).seconds;
-      if (total < best_total) {
-        best_total = total;
-        for (const auto& s : {"check", "sweep", "boundary fix", "gauge"})
-          stage[s] = ours.timer().at(s).seconds;
-        gauge_it = ours.report().gauge.iterations;
-      }
-    }
-    const PotentialField<3> psi_ours = ours.potential();
-    const double ours_total = best_total;
-    const double ours_flux = flux_error(psi_ours, u);
 
     // Projection of the divergent input (for the Table 13.3 accounting).
     ProjectionOptions pp;
     pp.solver.tolerance = tol;
     pp.solver.max_iterations = 500;
+    pp.solver.precision = precision;
     pp.throw_on_failure = false;
     pp.warm_start = false;
     PressureProjection<3> projection(lat, bc, pp);
-    long proj_it = 0;
     FaceField<3> work = divergent;
-    const double t_proj = bench::best_of(reps, [&] {
-      work = divergent;
-      proj_it = projection.project(work).iterations;
-    });
 
     VectorPoissonOptions<3> vo;
     vo.solver.tolerance = tol;
     vo.solver.max_iterations = 500;
+    vo.solver.precision = precision;
     vo.warm_start = false;
     CoupledVectorPoisson<3> coupled(lat, vo);
     ComponentwiseVectorPoisson<3> componentwise(lat, vo);
     SilbermanOptions<3> so;
     so.gauge.tolerance = tol;
     so.gauge.max_iterations = 500;
+    so.gauge.precision = precision;
     so.divergence_tolerance = 1e-6;
     so.warm_start = false;
     SilbermanReconstruction<3> silberman(lat, so);
 
-    const Timed t_coupled = timed(reps, [&] {
-      coupled.solve(u);
-      return long(coupled.report().iterations);
-    });
+    // Interleaved repetitions (each round runs every method once, best of the rounds kept), so a
+    // load change on the shared machine hits all methods alike and the ratios stay meaningful.
+    const int reps = n >= 128 ? std::min(args.reps, 2) : args.reps;
+    double best_total = 1e300;
+    std::map<std::string, double> stage;
+    long gauge_it = 0, proj_it = 0;
+    double t_proj = 1e300, silb_construct = 1e300, silb_gauge = 1e300;
+    Timed t_coupled{1e300, 0}, t_comp{1e300, 0}, t_silb{1e300, 0}, t_coupled_div{1e300, 0},
+        t_comp_div{1e300, 0};
+    auto keep = [](Timed& t, double s, long it) {
+      if (s < t.seconds) t = {s, it};
+    };
+    auto seconds = [](auto&& f) {
+      const auto t0 = std::chrono::steady_clock::now();
+      f();
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
+    for (int r = 0; r < reps; ++r) {
+      ours.timer().clear();
+      ours.solve(u);
+      double total = 0;
+      for (const auto& st : {"check", "sweep", "boundary fix", "gauge"})
+        total += ours.timer().at(st).seconds;
+      if (total < best_total) {
+        best_total = total;
+        for (const auto& st : {"check", "sweep", "boundary fix", "gauge"})
+          stage[st] = ours.timer().at(st).seconds;
+        gauge_it = ours.report().gauge.iterations;
+      }
+      work = divergent;
+      t_proj = std::min(t_proj, seconds([&] { proj_it = projection.project(work).iterations; }));
+      keep(t_coupled, seconds([&] { coupled.solve(u); }), long(coupled.report().iterations));
+      keep(t_comp, seconds([&] { componentwise.solve(u); }), long(componentwise.report().iterations));
+      silberman.timer().clear();
+      keep(t_silb, seconds([&] { silberman.solve(u); }), long(silberman.report().iterations));
+      silb_construct = std::min(silb_construct, silberman.timer().at("initial construction").seconds);
+      silb_gauge = std::min(silb_gauge, silberman.timer().at("gauge").seconds);
+      if (r == 0) { // divergent input (Table 13.3 rows of the vector Poisson methods): one round
+        keep(t_coupled_div, seconds([&] { coupled.solve(divergent); }), long(coupled.report().iterations));
+        keep(t_comp_div, seconds([&] { componentwise.solve(divergent); }),
+             long(componentwise.report().iterations));
+      }
+    }
+    const PotentialField<3> psi_ours = ours.potential();
+    const double ours_total = best_total;
+    const double ours_flux = flux_error(psi_ours, u);
+    coupled.solve(u);
+    componentwise.solve(u);
+    silberman.solve(u);
     const double coupled_flux = flux_error(coupled.potential(), u),
                  coupled_diff = potential_difference(psi_ours, coupled.potential());
-    const Timed t_coupled_div = timed(1, [&] {
-      coupled.solve(divergent);
-      return long(coupled.report().iterations);
-    });
-    const Timed t_comp = timed(reps, [&] {
-      componentwise.solve(u);
-      return long(componentwise.report().iterations);
-    });
     const double comp_flux = flux_error(componentwise.potential(), u),
                  comp_diff = potential_difference(psi_ours, componentwise.potential());
-    const Timed t_comp_div = timed(1, [&] {
-      componentwise.solve(divergent);
-      return long(componentwise.report().iterations);
-    });
-    silberman.timer().clear();
-    const Timed t_silb = timed(reps, [&] {
-      silberman.solve(u);
-      return long(silberman.report().iterations);
-    });
     const double silb_flux = flux_error(silberman.potential(), u),
                  silb_diff = potential_difference(psi_ours, silberman.potential());
-    const double silb_construct = silberman.timer().at("initial construction").seconds /
-                                  std::max(1L, silberman.timer().at("initial construction").calls);
-    const double silb_gauge =
-        silberman.timer().at("gauge").seconds / std::max(1L, silberman.timer().at("gauge").calls);
 
     // Warm "next time step": every method starts from its previous solution.
     po.warm_start = true;

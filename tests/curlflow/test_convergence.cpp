@@ -84,8 +84,8 @@ void convergence(const std::vector<int>& sizes) {
 }
 } // namespace
 
-TEST_CASE("convergence 2D (Table 13.5 field): second order at every refinement, 16^2 .. 256^2") {
-  convergence<2>({16, 32, 64, 128, 256});
+TEST_CASE("convergence 2D (Table 13.5 field): second order at every refinement, 16^2 .. 512^2") {
+  convergence<2>({16, 32, 64, 128, 256, 512});
 }
 
 TEST_CASE("convergence 3D (Taylor-Green-type field): second order, 16^3 and 32^3") {

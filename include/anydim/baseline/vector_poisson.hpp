@@ -115,6 +115,7 @@ struct VectorPoissonOptions {
     MultigridOptions o;
     o.tolerance = 1e-6;
     o.max_iterations = 500;
+    o.precision = MultigridPrecision::single; // float V-cycle, double CG: same tolerance, ~1.2x per iteration
     return o;
   }();
   int ghost = 0;          ///< ghost layers of the returned potential

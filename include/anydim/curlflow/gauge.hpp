@@ -296,6 +296,7 @@ struct PotentialOptions {
     MultigridOptions o;
     o.tolerance = 1e-6;
     o.max_iterations = 200;
+    o.precision = MultigridPrecision::single; // float V-cycle, double CG: same tolerance, ~1.2x per iteration
     return o;
   }();
   bool warm_start = true;    ///< start the gauge solve from the previous phi
