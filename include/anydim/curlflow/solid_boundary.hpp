@@ -397,21 +397,17 @@ public:
   [[nodiscard]] const SolidBoundary<D>& boundary() const { return *b_; }
   [[nodiscard]] const ProximityOptions& options() const { return opt_; }
 
-  /// False when x is certainly farther than the radius from every solid (no simplex listed).
-  [[nodiscard]] bool near(const Vec<D>& x) const {
-    const std::int64_t l = leaf_of(x);
-    return l >= 0 && start_[static_cast<std::size_t>(l) + 1] > start_[static_cast<std::size_t>(l)];
-  }
+  /// False when x is certainly farther than the radius from every solid: no simplex listed for its
+  /// sub-bucket, or d(c) - |x - c| >= r with c the sub-bucket centre (d is 1-Lipschitz).
+  [[nodiscard]] bool near(const Vec<D>& x) const { return near_leaf(x) >= 0; }
 
   /// Closest point on the solids: exact whenever the true distance is below the radius; found() is
   /// false when nothing is listed for x. Buckets: among the simplices listed for x's sub-bucket,
   /// skipping those whose bounding box or supporting plane is farther than the best distance so far;
   /// the derivative data are computed for the winner only. CGAL: the AABB tree's closest primitive.
   [[nodiscard]] ClosestPoint<D> closest(const Vec<D>& x) const {
-    const std::int64_t l = leaf_of(x);
+    const std::int64_t l = near_leaf(x);
     if (l < 0) return ClosestPoint<D>{};
-    const auto b = start_[static_cast<std::size_t>(l)], e = start_[static_cast<std::size_t>(l) + 1];
-    if (b == e) return ClosestPoint<D>{};
 #if defined(ANYDIM_HAS_CGAL)
     if constexpr (D == 3)
       if (cgal_) return on_simplex(x, cgal_->closest(x));
@@ -464,12 +460,14 @@ private:
     std::int64_t cells = 1;
     for (int a = 0; a < D; ++a)
       cells *= lat_.cells(a);
-    box_.resize(solids.simplex_count());
+    data_.resize(solids.simplex_count());
     for (std::size_t t = 0; t < solids.simplex_count(); ++t) {
       const auto c = solids.corners(t);
-      box_[t] = {c[0], c[0]};
+      auto& bb = data_[t].box;
+      bb = {c[0], c[0]};
       for (const auto& p : c)
-        box_[t][0] = box_[t][0].cwiseMin(p), box_[t][1] = box_[t][1].cwiseMax(p);
+        bb[0] = bb[0].cwiseMin(p), bb[1] = bb[1].cwiseMax(p);
+      data_[t].v = c;
     }
     // Cell lists (CSR) of the simplices whose bounding box comes within rc = r + a of the cell, a the
     // sub-bucket half-diagonal: two passes, count then fill.
@@ -488,8 +486,8 @@ private:
         IVec<D> lo{}, hi{};
         bool empty = false;
         for (int a = 0; a < D; ++a) {
-          const double g0 = (box_[t][0][a] - rc - lat_.origin()[a]) / lat_.h(),
-                       g1 = (box_[t][1][a] + rc - lat_.origin()[a]) / lat_.h();
+          const double g0 = (data_[t].box[0][a] - rc - lat_.origin()[a]) / lat_.h(),
+                       g1 = (data_[t].box[1][a] + rc - lat_.origin()[a]) / lat_.h();
           lo[a] = static_cast<int>(std::max(0.0, std::floor(g0)));
           hi[a] = static_cast<int>(std::min(double(lat_.cells(a)), std::floor(g1) + 1.0));
           empty = empty || lo[a] >= hi[a];
@@ -518,6 +516,7 @@ private:
       sub_ *= k;
     const auto nb = static_cast<std::int64_t>(owner.size());
     std::vector<std::vector<int>> lists(static_cast<std::size_t>(nb * sub_));
+    lower_.assign(lists.size(), 0.0);
     parallel_for(
         0, nb,
         [&](std::int64_t bi) {
@@ -540,6 +539,8 @@ private:
               dc[static_cast<std::size_t>(p - cb)] = q;
               dmin = std::min(dmin, q);
             }
+            // A lower bound of d(c): exact below rc, and d(c) >= rc otherwise.
+            lower_[static_cast<std::size_t>(bi * sub_ + j)] = std::min(dmin, rc);
             // Farther than r everywhere in the sub-bucket: no list (near() is false there).
             if (dmin - half_diag >= r_) continue;
             const double bound = std::min(dmin + half_diag, r_);
@@ -558,15 +559,17 @@ private:
     for (std::size_t l = 0; l < lists.size(); ++l)
       start_[l + 1] = start_[l] + static_cast<std::int64_t>(lists[l].size());
     list_.resize(static_cast<std::size_t>(start_.back()));
-    key_.resize(list_.size());
     parallel_for(
         0, static_cast<std::int64_t>(lists.size()),
         [&](std::int64_t l) {
           const Vec<D> c = leaf_centre(l);
           auto k0 = static_cast<std::size_t>(start_[static_cast<std::size_t>(l)]);
           for (const int t : lists[static_cast<std::size_t>(l)]) {
-            list_[k0] = t;
-            key_[k0++] = std::sqrt(box_gap(c, t));
+            // The key as a float rounded down: still a lower bound, half the memory traffic.
+            const double key = std::sqrt(box_gap(c, t));
+            float kf = static_cast<float>(key);
+            if (static_cast<double>(kf) > key) kf = std::nextafter(kf, 0.0f);
+            list_[k0++] = Entry{t, kf};
           }
         },
         256);
@@ -583,7 +586,7 @@ private:
   }
 
   /// The nearest simplex to x among sub-bucket l's list (-1: none). Exhaustive with lower-bound
-  /// skips: the list is sorted by the bounding-box distance key_ from the sub-bucket centre c, and
+  /// skips: the list is sorted by the bounding-box distance key from the sub-bucket centre c, and
   /// |x - t's box| >= key - |x - c| (distance to a convex set is 1-Lipschitz), so the scan stops at
   /// the first key beyond best + |x - c|; a bounding box farther than the best distance is skipped.
   [[nodiscard]] int nearest(const Vec<D>& x, std::int64_t l) const {
@@ -593,8 +596,8 @@ private:
     double best = std::numeric_limits<double>::infinity(), best2 = best;
     int arg = -1;
     for (std::size_t k = b; k < e; ++k) {
-      if (key_[k] - dxc >= best) break;
-      const int t = list_[k];
+      if (static_cast<double>(list_[k].key) - dxc >= best) break;
+      const int t = list_[k].simplex;
       if (box_gap(x, t) >= best2) continue;
       const double d2 = distance2(x, t);
       if (d2 < best2) best2 = d2, best = std::sqrt(d2), arg = t;
@@ -604,7 +607,7 @@ private:
 
   /// Squared distance from x to simplex t (fast path; the generic face search for degenerate ones).
   [[nodiscard]] double distance2(const Vec<D>& x, int t) const {
-    const auto v = b_->corners(static_cast<std::size_t>(t));
+    const auto& v = data_[static_cast<std::size_t>(t)].v;
     const double d2 = detail::cf::simplex_distance2<D>(x, v);
     if (d2 >= 0.0) return d2;
     ClosestPoint<D> c;
@@ -627,6 +630,14 @@ private:
       r /= k;
     }
     return c;
+  }
+
+  /// x's sub-bucket when it lists something and x may be closer than r to a solid, else -1.
+  [[nodiscard]] std::int64_t near_leaf(const Vec<D>& x) const {
+    const std::int64_t l = leaf_of(x);
+    if (l < 0 || start_[static_cast<std::size_t>(l) + 1] == start_[static_cast<std::size_t>(l)]) return -1;
+    if (lower_[static_cast<std::size_t>(l)] - (x - leaf_centre(l)).norm() >= r_) return -1;
+    return l;
   }
 
   /// The sub-bucket of x (-1: its cell lists nothing).
@@ -727,7 +738,7 @@ private:
 
   /// Squared distance from x to the bounding box of simplex t (0 inside it).
   [[nodiscard]] double box_gap(const Vec<D>& x, int t) const {
-    const auto& bb = box_[static_cast<std::size_t>(t)];
+    const auto& bb = data_[static_cast<std::size_t>(t)].box;
     double g2 = 0.0;
     for (int a = 0; a < D; ++a) {
       const double g = std::max({bb[0][a] - x[a], 0.0, x[a] - bb[1][a]});
@@ -752,7 +763,7 @@ private:
   }
   /// Squared gap between the cube [lo, lo + s]^D and the bounding box of simplex t.
   [[nodiscard]] double box_box_gap(const Vec<D>& lo, double s, int t) const {
-    const auto& bb = box_[static_cast<std::size_t>(t)];
+    const auto& bb = data_[static_cast<std::size_t>(t)].box;
     double g2 = 0.0;
     for (int a = 0; a < D; ++a) {
       const double g = std::max({bb[0][a] - (lo[a] + s), 0.0, lo[a] - bb[1][a]});
@@ -769,10 +780,18 @@ private:
   std::int64_t sub_ = 1;            // sub-buckets per block (k^D)
   std::vector<std::int64_t> block_; // per lattice cell: its block of sub-buckets, -1 for none
   std::vector<std::int64_t> start_; // CSR over sub-buckets
-  std::vector<int> list_;
-  std::vector<double> key_;                // per list entry: bounding-box distance from the sub-bucket centre
-  std::vector<std::int64_t> owner_;        // per block: its lattice cell
-  std::vector<std::array<Vec<D>, 2>> box_; // bounding box per simplex
+  struct Entry {
+    int simplex;
+    float key; // bounding-box distance from the sub-bucket centre (rounded down)
+  };
+  struct SimplexData {
+    std::array<Vec<D>, 2> box; // bounding box
+    std::array<Vec<D>, D> v;   // corners (packed: one stream per candidate)
+  };
+  std::vector<Entry> list_;
+  std::vector<double> lower_;       // per sub-bucket: a lower bound of d at its centre
+  std::vector<std::int64_t> owner_; // per block: its lattice cell
+  std::vector<SimplexData> data_;
 #if defined(ANYDIM_HAS_CGAL)
   std::shared_ptr<const detail::cf::CgalTriangleTree> cgal_;
 #endif
