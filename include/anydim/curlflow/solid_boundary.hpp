@@ -32,7 +32,8 @@
 // (Ericson's region walk), and computes the derivative data for the winner only. Optionally
 // (ProximityBackend::cgal_aabb, 3D with ANYDIM_HAS_CGAL) CGAL's AABB tree answers the listed queries
 // instead; bench/bench_closest_point measures both (5120-triangle icosphere, d0 = h, ramp-zone
-// queries: the buckets are ~3x faster, so they are the default). Queries are thread safe.
+// queries, loaded 2-core machine: 0.6-1.2 us per query for the buckets, 2.7-3.9 us for CGAL -- the
+// buckets are 2.5-4.5x faster, so they are the default). Queries are thread safe.
 // Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
 #define ANYDIM_CURLFLOW_SOLID_BOUNDARY_INCLUDED 1
 #include <anydim/core/errors.hpp>
