@@ -77,8 +77,7 @@ int main(int argc, char** argv) {
     };
     std::vector<Variant> vs = {{"buckets k=1", {1, ProximityBackend::buckets}},
                                {"buckets k=2", {2, ProximityBackend::buckets}},
-                               {"buckets k=4", {4, ProximityBackend::buckets}},
-                               {"buckets k=8", {8, ProximityBackend::buckets}}};
+                               {"buckets k=4", {4, ProximityBackend::buckets}}};
 #if defined(ANYDIM_HAS_CGAL)
     vs.push_back({"CGAL AABB tree", {1, ProximityBackend::cgal_aabb}});
 #endif
