@@ -1,9 +1,11 @@
 // Cost of the connection energies per stencil, next to their derivative error (DESIGN 3: time and
 // error side by side). For every side pair of the builder (10 point, 5 curve) one stencil in a
-// deformed configuration: the time of a value evaluation and of a full value + gradient + Hessian
-// evaluation (two-stage forward mode, PSD projection included), the ratio to a discrete-elastic-rod
-// joint evaluated the same way in the same run (the baseline: Dual<11> over one rod joint), and the
-// relative finite-difference error of the gradient (central differences, h = 1e-6: ~1e-9 expected).
+// deformed configuration: the time of a value evaluation, of value + gradient + exact Hessian, and of
+// the full evaluation with the PSD projection, the ratio to a discrete-elastic-rod joint evaluated
+// the same way in the same run (the baseline), and the relative finite-difference error of the
+// gradient (central differences, h = 1e-6: ~1e-9 expected). A second table compares, in the same
+// run, the rotation-vector derivatives (elastic/frame_energy.hpp) with the methods they replaced:
+// one Dual<11> over a DER joint, and the Dual<18> chain rule over the 18 frame entries of a connection.
 //
 //   ./bench/bench_connect [--out DIR] [--quick] [--reps K]
 #include <anydim/connect.hpp>
@@ -103,8 +105,52 @@ SurfaceEdgeSide make_edge(Cfg& c, int s0, int s1, const Vec3& u) {
 }
 
 struct Timing {
-  double value_us = 0, full_us = 0, fd_error = 0;
+  double value_us = 0, exact_us = 0, full_us = 0, fd_error = 0;
   int dofs = 0;
+};
+
+/// A connection term evaluated by its reference path (direct Dual<18> chain rule over the 18 frame
+/// entries, the method before the rotation-vector reduction): the "before" of the speed-up.
+template <class Term>
+struct ReferencePath {
+  const Term& term;
+  static constexpr int stencil_dofs = Term::stencil_dofs;
+  bool evaluate(std::size_t i, const Configuration& c, const EvalRequest& req,
+                LocalEnergy<stencil_dofs>& out) const {
+    if (!req.gradient()) return term.evaluate(i, c, req, out);
+    const bool ok = term.evaluate_reference(i, c, out);
+    if (req.hessian()) anydim::detail::project_stencil_hessian(out.hessian, req.projection);
+    return ok;
+  }
+  [[nodiscard]] const auto& dofs(std::size_t i) const { return term.dofs(i); }
+};
+
+/// A DER joint differentiated by one Dual<11> over its whole stencil (the method before the
+/// rotation-vector reduction of elastic/frame_energy.hpp).
+struct DerDual11 {
+  const DiscreteElasticRod& der;
+  static constexpr int stencil_dofs = 11;
+  bool evaluate(std::size_t i, const Configuration& c, const EvalRequest& req, LocalEnergy<11>& out) const {
+    if (!req.gradient()) return der.evaluate(i, c, req, out);
+    const auto& j = der.joint(i);
+    using D = Dual<11>;
+    std::array<Vec3T<D>, 3> xd;
+    for (int v = 0; v < 3; ++v)
+      for (int k = 0; k < 3; ++k)
+        xd[static_cast<std::size_t>(v)][k] =
+            D::variable(c.x(j.vertices[static_cast<std::size_t>(v)])[k], 3 * v + k);
+    const auto p = DiscreteElasticRod::parts<D>(j, *c.frames(), xd, D::variable(c.theta(j.edges[0]), 9),
+                                                D::variable(c.theta(j.edges[1]), 10));
+    const D E = p.bending + p.twisting;
+    out.value = E.value();
+    out.gradient = E.gradient();
+    if (req.hessian()) {
+      out.hessian = E.hessian();
+      project_psd<11>(out.hessian, req.projection);
+    }
+    return true;
+  }
+  [[nodiscard]] const auto& dofs(std::size_t i) const { return der.dofs(i); }
 };
 
 template <class Term>
@@ -120,6 +166,12 @@ Timing measure(const Term& term, const Eigen::VectorXd& q, DofLayout L, const Ro
                  for (int k = 0; k < inner; ++k) {
                    term.evaluate(0, c, EvalRequest{EvalOrder::value, HessianProjection::none}, e);
                    sink = sink + e.value;
+                 }
+               });
+  t.exact_us = 1e6 / inner * bench::best_of(reps, [&] {
+                 for (int k = 0; k < inner; ++k) {
+                   term.evaluate(0, c, EvalRequest{EvalOrder::hessian, HessianProjection::none}, e);
+                   sink = sink + e.hessian(0, 0);
                  }
                });
   t.full_us = 1e6 / inner * bench::best_of(reps, [&] {
@@ -163,7 +215,7 @@ Eigen::VectorXd deform(const Eigen::VectorXd& q0, DofLayout L, unsigned seed) {
 }
 
 template <class A, class B>
-Timing point_pair(int reps, int inner) {
+Timing point_pair(int reps, int inner, bool reference = false) {
   Cfg c;
   const int s = c.add(Vec3(0.1, -0.2, 0.3));
   const A a = make<A>(c, s, Vec3(0.1, 0.05, -1.0).normalized());
@@ -172,10 +224,12 @@ Timing point_pair(int reps, int inner) {
   const Eigen::VectorXd q0 = c.q();
   PointConnection<A, B> term(L);
   term.add(a, b, Configuration(q0, L, &c.frames), PointSettings{1.0, 1.0, {}, {}});
+  if (reference)
+    return measure(ReferencePath<PointConnection<A, B>>{term}, deform(q0, L, 1), L, c.frames, reps, inner);
   return measure(term, deform(q0, L, 1), L, c.frames, reps, inner);
 }
 template <class A, class B>
-Timing curve_pair(int reps, int inner) {
+Timing curve_pair(int reps, int inner, bool reference = false) {
   Cfg c;
   const int s0 = c.add(Vec3(0, 0, 0)), s1 = c.add(Vec3(1.0, 0.1, -0.1));
   const A a = make_edge<A>(c, s0, s1, Vec3(0, -1, 0.2).normalized());
@@ -184,10 +238,12 @@ Timing curve_pair(int reps, int inner) {
   const Eigen::VectorXd q0 = c.q();
   CurveConnection<A, B> term(L);
   term.add(a, b, Configuration(q0, L, &c.frames), CurveSettings{1.0, {}});
+  if (reference)
+    return measure(ReferencePath<CurveConnection<A, B>>{term}, deform(q0, L, 2), L, c.frames, reps, inner);
   return measure(term, deform(q0, L, 2), L, c.frames, reps, inner);
 }
 
-Timing der_joint(int reps, int inner) {
+Timing der_joint(int reps, int inner, bool dual11 = false) {
   Cfg c;
   const int v0 = c.add(Vec3(0, 0, 0)), v1 = c.add(Vec3(1, 0.1, 0)), v2 = c.add(Vec3(2, 0.3, 0.1));
   const int e0 = c.rod(v0, v1), e1 = c.rod(v1, v2);
@@ -195,6 +251,7 @@ Timing der_joint(int reps, int inner) {
   DiscreteElasticRod der(L);
   der.add({v0, v1, v2}, {e0, e1}, c.frames, {c.x[0], c.x[1], c.x[2]}, {0.0, 0.0}, Eigen::Matrix2d::Identity(),
           1.0);
+  if (dual11) return measure(DerDual11{der}, deform(c.q(), L, 3), L, c.frames, reps, inner);
   return measure(der, deform(c.q(), L, 3), L, c.frames, reps, inner);
 }
 
@@ -205,10 +262,13 @@ int main(int argc, char** argv) {
   bench::Results res(args);
   const int inner = args.quick ? 200 : 2000;
   const Timing base = der_joint(args.reps, inner);
-  bench::Table table({"energy", "dofs", "value [us]", "full [us]", "full / DER joint", "FD grad rel. error"});
+  bench::Table table({"energy", "dofs", "value [us]", "exact H [us]", "full [us]", "full / DER joint",
+                      "FD grad rel. error"});
   auto row = [&](const std::string& name, const Timing& t) {
-    table.row({name, std::to_string(t.dofs), bench::fmt(t.value_us, "%.3f"), bench::fmt(t.full_us, "%.3f"),
-               bench::fmt(t.full_us / base.full_us, "%.2f"), bench::fmt(t.fd_error, "%.1e")});
+    table.row({name, std::to_string(t.dofs), bench::fmt(t.value_us, "%.3f"), bench::fmt(t.exact_us, "%.3f"),
+               bench::fmt(t.full_us, "%.3f"), bench::fmt(t.full_us / base.full_us, "%.2f"),
+               bench::fmt(t.fd_error, "%.1e")});
+    res.set(name + "_exact_us", t.exact_us);
     res.set(name + "_full_us", t.full_us);
     res.set(name + "_value_us", t.value_us);
     res.set(name + "_ratio_to_der", t.full_us / base.full_us);
@@ -216,8 +276,12 @@ int main(int argc, char** argv) {
   };
   row("DER joint (baseline)", base);
   const int r = args.reps;
-  row("point rod-rod", point_pair<RodVertexSide, RodVertexSide>(r, inner));
-  row("point rod-shell interior", point_pair<RodVertexSide, ShellInteriorSide>(r, inner));
+  const Timing rod_rod = point_pair<RodVertexSide, RodVertexSide>(r, inner);
+  const Timing rod_ring = point_pair<RodVertexSide, ShellInteriorSide>(r, inner);
+  const Timing tet_tet = point_pair<SolidTetSide, SolidTetSide>(r, inner);
+  const Timing rod_edge2 = curve_pair<RodEdgeSide, SurfaceEdgeSide>(r, inner);
+  row("point rod-rod", rod_rod);
+  row("point rod-shell interior", rod_ring);
   row("point rod-shell boundary", point_pair<RodVertexSide, ShellBoundarySide>(r, inner));
   row("point rod-solid tet", point_pair<RodVertexSide, SolidTetSide>(r, inner));
   row("point ring-ring", point_pair<ShellInteriorSide, ShellInteriorSide>(r, inner));
@@ -225,16 +289,37 @@ int main(int argc, char** argv) {
   row("point ring-tet", point_pair<ShellInteriorSide, SolidTetSide>(r, inner));
   row("point triangle-triangle", point_pair<ShellBoundarySide, ShellBoundarySide>(r, inner));
   row("point triangle-tet", point_pair<ShellBoundarySide, SolidTetSide>(r, inner));
-  row("point tet-tet", point_pair<SolidTetSide, SolidTetSide>(r, inner));
+  row("point tet-tet", tet_tet);
   row("curve rod-edge1", curve_pair<RodEdgeSide, ShellBoundaryEdgeSide>(r, inner));
-  row("curve rod-edge2", curve_pair<RodEdgeSide, SurfaceEdgeSide>(r, inner));
+  row("curve rod-edge2", rod_edge2);
   row("curve edge1-edge1", curve_pair<ShellBoundaryEdgeSide, ShellBoundaryEdgeSide>(r, inner));
   row("curve edge1-edge2", curve_pair<ShellBoundaryEdgeSide, SurfaceEdgeSide>(r, inner));
   row("curve edge2-edge2", curve_pair<SurfaceEdgeSide, SurfaceEdgeSide>(r, inner));
   std::printf(
-      "Connection stencils: time per evaluation (best of %d x %d) and FD error, baseline = one DER joint\n",
+      "Connection stencils: time per evaluation (best of %d x %d) and FD error, baseline = one DER joint\n"
+      "(exact H: value + gradient + unprojected Hessian; full: with the PSD projection)\n",
       args.reps, inner);
   table.print();
+  // before / after: the rotation-vector reduction against the method it replaced, same run
+  bench::Table ba({"energy", "before: exact H [us]", "after: exact H [us]", "speed-up", "before: full [us]",
+                   "after: full [us]", "speed-up", "FD grad error (before / after)"});
+  auto cmp = [&](const std::string& name, const Timing& before, const Timing& after) {
+    ba.row({name, bench::fmt(before.exact_us, "%.3f"), bench::fmt(after.exact_us, "%.3f"),
+            bench::fmt(before.exact_us / after.exact_us, "%.2fx"), bench::fmt(before.full_us, "%.3f"),
+            bench::fmt(after.full_us, "%.3f"), bench::fmt(before.full_us / after.full_us, "%.2fx"),
+            bench::fmt(before.fd_error, "%.1e") + " / " + bench::fmt(after.fd_error, "%.1e")});
+    res.set(name + "_before_exact_us", before.exact_us);
+    res.set(name + "_speedup_exact", before.exact_us / after.exact_us);
+    res.set(name + "_speedup_full", before.full_us / after.full_us);
+  };
+  cmp("DER joint (Dual<11> -> frames)", der_joint(r, inner, true), base);
+  cmp("point rod-rod (Dual<18> -> Dual<6>)", point_pair<RodVertexSide, RodVertexSide>(r, inner, true),
+      rod_rod);
+  cmp("point rod-shell interior", point_pair<RodVertexSide, ShellInteriorSide>(r, inner, true), rod_ring);
+  cmp("point tet-tet", point_pair<SolidTetSide, SolidTetSide>(r, inner, true), tet_tet);
+  cmp("curve rod-edge2", curve_pair<RodEdgeSide, SurfaceEdgeSide>(r, inner, true), rod_edge2);
+  std::printf("\nBefore / after (same run): derivative method of the DER joint and the connections\n");
+  ba.print();
   res.write();
   return 0;
 }

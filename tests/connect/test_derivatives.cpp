@@ -2,7 +2,8 @@
 // (the 10 point pairs of the four vertex-side kinds -- covering the thesis's rod-shell, rod-solid,
 // shell-shell, shell-solid, solid-solid and rod-rod -- and the 5 curve pairs), at random
 // configurations with near-parallel frames (the rest pose: axes aligned, d = d_bar) and large-angle
-// frames (side B rotated by up to ~2.6 rad about random axes; twists past pi).
+// frames (side B rotated by up to ~2.6 rad about random axes; twists past pi); and the fast
+// rotation-vector derivatives against the direct Dual<18> chain rule (evaluate_reference).
 #include "support.hpp"
 
 using namespace anydim;
@@ -25,6 +26,23 @@ struct CurvePair {
 void rotate_about(Eigen::VectorXd& q, const std::vector<int>& vs, const Vec3& p, const Mat3& R) {
   for (int v : vs)
     q.segment<3>(3 * v) = p + R * (q.segment<3>(3 * v) - p);
+}
+
+/// The rotation-vector derivatives (evaluate, unprojected) against the direct Dual<18> chain rule
+/// (evaluate_reference): both are exact, so they agree to round-off. 1e-10 relative to the largest
+/// entry leaves a factor ~1e5 over double precision for the different operation order through the
+/// chain rule's products (frame Jacobians of entries up to ~1e2 at these configurations).
+template <class Term>
+void check_against_reference(const Term& term, const Configuration& c) {
+  constexpr int N = Term::stencil_dofs;
+  LocalEnergy<N> fast, ref;
+  REQUIRE(term.evaluate(0, c, EvalRequest{EvalOrder::hessian, HessianProjection::none}, fast));
+  REQUIRE(term.evaluate_reference(0, c, ref));
+  CHECK(std::abs(fast.value - ref.value) <= 1e-12 * std::max(1.0, std::abs(ref.value)));
+  const double gs = std::max(ref.gradient.cwiseAbs().maxCoeff(), 1e-300);
+  const double hs = std::max(ref.hessian.cwiseAbs().maxCoeff(), 1e-300);
+  CHECK((fast.gradient - ref.gradient).cwiseAbs().maxCoeff() <= 1e-10 * gs);
+  CHECK((fast.hessian - ref.hessian).cwiseAbs().maxCoeff() <= 1e-10 * hs);
 }
 
 } // namespace
@@ -73,6 +91,7 @@ TEST_CASE_TEMPLATE("point connection: FD gradient and Hessian for every side pai
         CHECK(r.gradient_norm > 0.0);
         CHECK(r.gradient_error < 1e-6);
         CHECK(r.hessian_error < 1e-6);
+        check_against_reference(term, Configuration(q, L, &b.frames));
       }
     };
     if (policy == 0)
@@ -118,6 +137,7 @@ TEST_CASE_TEMPLATE("curve connection: FD gradient and Hessian for every side pai
         CHECK(r.gradient_norm > 0.0);
         CHECK(r.gradient_error < 1e-6);
         CHECK(r.hessian_error < 1e-6);
+        check_against_reference(term, Configuration(q, L, &b.frames));
       }
     };
     if (policy == 0)

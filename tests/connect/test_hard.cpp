@@ -139,3 +139,83 @@ TEST_CASE("a hard rod-shell joint holds exactly; soft joints converge to it as O
   CHECK(gap[1] < gap[0] / 5);
   CHECK(gap[2] < gap[1] / 5);
 }
+
+TEST_CASE("a hard rod-shell joint in time stepping: |C| at solver tolerance over many steps, energy decays") {
+  // the held plate of the previous case with a 3-edge rod standing on its centre, gravity sideways
+  // (the rod swings like a cantilever whose clamp is the hard joint, eq. 5.1). ImplicitEuler with
+  // the joint's HardConstraintSet (KKT Newton); the same scene without it is a ball joint.
+  Material sm;
+  sm.young = 1e6;
+  sm.thickness = 1e-2;
+  Material rm;
+  rm.young = 1e7;
+  rm.density = 1000;
+  rm.rod_radii = {5e-3, 5e-3};
+  SimplicialComplex mesh = make_rectangle_shell(1, 1, 2, 2, {sm, true});
+  transform_vertices(mesh, [](const Vec3& x) { return Vec3(x.x() - 0.5, x.y() - 0.5, 0.0); });
+  merge_into(
+      mesh,
+      make_polyline_rod({Vec3::Zero(), Vec3(0, 0, 0.1), Vec3(0, 0, 0.2), Vec3(0, 0, 0.3)}, false, {rm, true}),
+      1e-9);
+  const int tip = mesh.vertex_count() - 1, base = 4; // the plate's centre vertex (3 x 3 grid)
+  REQUIRE(mesh.position(base).norm() < 1e-12);
+  ConnectionList list = classify_connections(mesh);
+  REQUIRE(list.connections.size() == 1);
+  list.connections[0].settings.hard = true;
+  auto run = [&](bool constrained, double& max_c, double& max_rise, double& base_turn, double& tip_move,
+                 int& newton) {
+    auto cm = build_connected_model(mesh, list);
+    IntegratorOptions o;
+    o.dt = 0.01;
+    o.gravity = Vec3(-9.81, 0, 0);
+    o.newton_tolerance = 1e-9;
+    ImplicitEuler sim(cm.model, o);
+    for (int v = 0; v < tip - 2; ++v)
+      if (mesh.position(v).z() == 0.0) sim.pin_vertex(v);
+    if (constrained)
+      sim.set_constraints(std::make_shared<HardConstraintSet<decltype(cm.model)>>(cm.model, cm.hard));
+    const Vec3 a0 = (sim.position(tip - 2) - sim.position(base)).normalized(); // first rod edge at rest
+    const double energy0 = sim.kinetic_energy() + sim.potential_energy();
+    max_c = max_rise = 0.0;
+    newton = 0;
+    for (int step = 0; step < 60; ++step) {
+      const StepReport r = sim.step();
+      newton += r.newton.iterations;
+      if (constrained) max_c = std::max(max_c, sim.last_newton().constraint_norm);
+      max_rise =
+          std::max(max_rise, (sim.kinetic_energy() + sim.potential_energy() - energy0) / std::abs(energy0));
+    }
+    const Vec3 a = (sim.position(tip - 2) - sim.position(base)).normalized();
+    base_turn = std::acos(std::clamp(a.dot(a0), -1.0, 1.0));
+    tip_move = (sim.position(tip) - Vec3(0, 0, 0.3)).norm();
+    if (constrained) {
+      Eigen::VectorXd C;
+      Eigen::SparseMatrix<double> J;
+      REQUIRE(evaluate_constraints(cm.hard, cm.model.configuration(sim.dofs()), C, J));
+      max_c = std::max(max_c, C.lpNorm<Eigen::Infinity>());
+    }
+  };
+  double c_hard, rise_hard, turn_hard, move_hard, c_free, rise_free, turn_free, move_free;
+  int newton_hard, newton_free;
+  run(true, c_hard, rise_hard, turn_hard, move_hard, newton_hard);
+  run(false, c_free, rise_free, turn_free, move_free, newton_free);
+  MESSAGE("hard joint: max |C| " << c_hard << ", base edge turned " << turn_hard << " rad, tip moved "
+                                 << move_hard << " m, max energy rise " << rise_hard << ", " << newton_hard
+                                 << " Newton iterations in 60 steps");
+  MESSAGE("ball joint: base edge turned " << turn_free << " rad, tip moved " << move_free
+                                          << " m, max energy rise " << rise_free);
+  // the constraint holds at the solver's tolerance (options().constraint_tolerance = 1e-10) at every
+  // accepted step
+  CHECK(c_hard <= 1e-10);
+  // the joint is a clamp: the first rod edge keeps its direction to within the constraint (|C| is the
+  // sine of the deviation, so 1e-10 rad; 1e-8 allows the distance from the base vertex to the
+  // second rod vertex to stretch the chord's direction by round-off), while the rod still bends
+  CHECK(turn_hard < 1e-8);
+  CHECK(move_hard > 1e-3);
+  // without the constraint the same joint is a ball joint: the rod falls over sideways
+  CHECK(turn_free > 0.3);
+  // implicit Euler is dissipative: the total energy (kinetic + elastic + gravity) never rises above
+  // its start value (relative 1e-9: Newton tolerance); the constraint forces do no work
+  CHECK(rise_hard < 1e-9);
+  CHECK(rise_free < 1e-9);
+}

@@ -106,13 +106,13 @@ public:
                 LocalEnergy<stencil_dofs>& out) const {
     const Stencil& st = stencils_[i];
     if (!admissible(st, c)) return false;
-    auto energy = [&st](const auto& m, const auto& n) {
-      using T = typename std::decay_t<decltype(m[0])>::Scalar;
-      if (st.stiffness == 0.0) return T(0.0);
-      const T d = tracked<T>(st, m, n) - T(st.rest_angle);
-      return T(0.5 * st.stiffness * st.rest_length) * d * d; // eq. 5.8
-    };
-    return Layout::evaluate(st.a, st.b, 1, 1, c, req, energy, out);
+    return Layout::evaluate(st.a, st.b, 1, 1, c, req, energy_of(st), out);
+  }
+  /// The exact, unprojected derivatives by the direct Dual<18> chain rule (the tests' reference).
+  bool evaluate_reference(std::size_t i, const Configuration& c, LocalEnergy<stencil_dofs>& out) const {
+    const Stencil& st = stencils_[i];
+    if (!admissible(st, c)) return false;
+    return Layout::evaluate_reference(st.a, st.b, 1, 1, c, energy_of(st), out);
   }
 
   /// After an accepted step: delta_old <- the tracked angle at the accepted state.
@@ -122,6 +122,14 @@ public:
   }
 
 private:
+  static auto energy_of(const Stencil& st) {
+    return [&st](const auto& m, const auto& n) {
+      using T = typename std::decay_t<decltype(m[0])>::Scalar;
+      if (st.stiffness == 0.0) return T(0.0);
+      const T d = tracked<T>(st, m, n) - T(st.rest_angle);
+      return T(0.5 * st.stiffness * st.rest_length) * d * d; // eq. 5.8
+    };
+  }
   template <class T>
   static T tracked(const Stencil& st, const Frame<T>& m, const Frame<T>& n) {
     return Policy::template angle<T>([&](double r) { return curve_angle<T>(m, n, r); }, st.previous);

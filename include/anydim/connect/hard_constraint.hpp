@@ -13,7 +13,8 @@
 //
 // HardPointConstraint<A, B> / HardCurveConstraint<A, B> list constraint rows over fixed stencils
 // (the same stencils as PointConnection / CurveConnection) and evaluate C and its Jacobian by the
-// same two-stage forward mode (side frames with Dual<P>, C with Dual<18>). solve_static_hard() is a
+// same forward mode as the energies (side frames with Dual<P>, C over the frames' rotation vectors with
+// Dual<6>, elastic/frame_energy.hpp). solve_static_hard() is a
 // Newton method on the KKT system
 //     [ H  J^T ] [dx]   [ -(grad E - f) - J^T lambda ]
 //     [ J   0  ] [dl] = [ -C                         ]
@@ -22,14 +23,15 @@
 // backtracking line search on an l1 exact-penalty merit function (see the solve).
 // The Newton matrix is the exact Lagrangian Hessian (elastic Hessian unprojected, plus
 // sum_k lambda_k Hess C_k from the same dual numbers), so the iteration converges quadratically.
-// Status: static equilibria only. Using the constraints in ImplicitEuler's dynamic Newton needs a
-// hook there (constraint rows and Jacobian per iterate, the KKT solve in place of the SPD solve).
+// Time stepping: HardConstraintSet hands the same rows to ImplicitEuler::set_constraints, whose
+// Newton solves the same KKT system with the incremental potential in place of E - f.x.
 #include <anydim/connect/detail/two_sided.hpp>
 #include <anydim/connect/frame.hpp>
 #include <anydim/connect/side_concepts.hpp>
 #include <anydim/connect/side_variants.hpp>
 #include <anydim/core/errors.hpp>
 #include <anydim/elastic/energy_concepts.hpp>
+#include <anydim/integrate/constraints.hpp>
 
 #include <algorithm>
 #include <array>
@@ -46,36 +48,17 @@ bool constraint_rows(const A& a, const B& b, int sa, int sb, const Configuration
                      Eigen::Matrix<double, R, 1>& C, Eigen::Matrix<double, R, TwoSided<A, B>::dofs>& J) {
   using L = TwoSided<A, B>;
   const RodFrames* frames = c.frames();
-  const SideInputs<A> ia = gather(a, c);
-  const SideInputs<B> ib = gather(b, c);
-  SideDerivatives<L::pa> da;
-  SideDerivatives<L::pb> db;
-  side_derivatives(a, ia, frames, false, da);
-  side_derivatives(b, ib, frames, false, db);
-  auto orient = [](auto& d, int s) {
-    if (s > 0) return;
-    d.frame = oriented<double>(d.frame, s);
-    d.jacobian.template bottomRows<6>() *= -1.0;
-  };
-  orient(da, sa);
-  orient(db, sb);
-  using D = Dual<18>;
-  Frame<D> fa, fb;
-  for (int r = 0; r < 3; ++r)
-    for (int j = 0; j < 3; ++j) {
-      fa[static_cast<std::size_t>(r)][j] = D::variable(da.frame[static_cast<std::size_t>(r)][j], 3 * r + j);
-      fb[static_cast<std::size_t>(r)][j] =
-          D::variable(db.frame[static_cast<std::size_t>(r)][j], 9 + 3 * r + j);
-    }
-  const std::array<D, R> v = f(fa, fb);
-  Eigen::Matrix<double, 18, L::dofs> Jf = Eigen::Matrix<double, 18, L::dofs>::Zero();
-  for (int p = 0; p < L::pa; ++p)
-    Jf.template block<9, 1>(0, L::local_a(p)) += da.jacobian.col(p);
-  for (int p = 0; p < L::pb; ++p)
-    Jf.template block<9, 1>(9, L::local_b(p)) += db.jacobian.col(p);
+  const auto da = L::dual_frame(a, gather(a, c), frames, sa);
+  const auto db = L::dual_frame(b, gather(b, c), frames, sb);
+  // C over the rotation-vector perturbations of both frames (elastic/frame_energy.hpp)
+  using D = Dual<6>;
+  const std::array<D, R> v =
+      f(perturbed_frame<6>(frame_values(da), 0), perturbed_frame<6>(frame_values(db), 3));
+  const Eigen::Matrix<double, 6, L::dofs> Jphi = pair_rotation_jacobian<L::dofs, L::pa, L::pb>(
+      da, db, L::template local_map<L::pa, &L::local_a>(), L::template local_map<L::pb, &L::local_b>());
   for (int k = 0; k < R; ++k) {
     C[k] = v[static_cast<std::size_t>(k)].value();
-    J.row(k) = v[static_cast<std::size_t>(k)].gradient().transpose() * Jf;
+    J.row(k) = v[static_cast<std::size_t>(k)].gradient().transpose() * Jphi;
   }
   return C.allFinite() && J.allFinite();
 }
@@ -273,39 +256,87 @@ inline int constraint_rows(const HardConstraintTerms& hard) {
   return m;
 }
 
-/// Constraint values C (m) and sparse Jacobian J (m x layout.size()) of every hard term at c.
-inline bool evaluate_constraints(const HardConstraintTerms& hard, const Configuration& c, Eigen::VectorXd& C,
-                                 Eigen::SparseMatrix<double>& J) {
-  const int m = constraint_rows(hard);
-  C.resize(m);
-  std::vector<Eigen::Triplet<double>> trip;
+/// Calls f(term, i, row) for every stencil i of every hard term; row is its first constraint row.
+template <class F>
+void for_each_hard_stencil(const HardConstraintTerms& hard, F&& f) {
   int row = 0;
-  bool ok = true;
   std::apply(
       [&](const auto&... t) {
         (
             [&](const auto& term) {
-              using T = std::decay_t<decltype(term)>;
-              Eigen::Matrix<double, T::rows, 1> Ci;
-              Eigen::Matrix<double, T::rows, T::stencil_dofs> Ji;
               for (std::size_t i = 0; i < term.size(); ++i) {
-                ok = term.evaluate(i, c, Ci, Ji) && ok;
-                const auto d = term.dofs(i);
-                for (int r = 0; r < T::rows; ++r) {
-                  C[row + r] = Ci[r];
-                  for (int a = 0; a < T::stencil_dofs; ++a)
-                    if (Ji(r, a) != 0.0) trip.emplace_back(row + r, d[static_cast<std::size_t>(a)], Ji(r, a));
-                }
-                row += T::rows;
+                f(term, i, row);
+                row += std::decay_t<decltype(term)>::rows;
               }
             }(t),
             ...);
       },
       hard);
-  J.resize(m, c.layout().size());
+}
+
+/// Constraint values C (m) and sparse Jacobian J (m x layout.size()) of every hard term at c.
+inline bool evaluate_constraints(const HardConstraintTerms& hard, const Configuration& c, Eigen::VectorXd& C,
+                                 Eigen::SparseMatrix<double>& J) {
+  C.resize(constraint_rows(hard));
+  std::vector<Eigen::Triplet<double>> trip;
+  bool ok = true;
+  for_each_hard_stencil(hard, [&](const auto& term, std::size_t i, int row) {
+    using T = std::decay_t<decltype(term)>;
+    Eigen::Matrix<double, T::rows, 1> Ci;
+    Eigen::Matrix<double, T::rows, T::stencil_dofs> Ji;
+    ok = term.evaluate(i, c, Ci, Ji) && ok;
+    const auto d = term.dofs(i);
+    for (int r = 0; r < T::rows; ++r) {
+      C[row + r] = Ci[r];
+      for (int a = 0; a < T::stencil_dofs; ++a)
+        if (Ji(r, a) != 0.0) trip.emplace_back(row + r, d[static_cast<std::size_t>(a)], Ji(r, a));
+    }
+  });
+  J.resize(C.size(), c.layout().size());
   J.setFromTriplets(trip.begin(), trip.end()); // duplicates (shared DOFs) are summed
   return ok;
 }
+
+/// Appends the triplets (global DOFs) of sum_k lambda_k Hess C_k at c, the constraints' part of the
+/// Lagrangian Hessian (exact, unprojected). lambda has constraint_rows(hard) entries.
+inline bool constraint_hessian(const HardConstraintTerms& hard, const Configuration& c,
+                               const Eigen::VectorXd& lambda, std::vector<Eigen::Triplet<double>>& out) {
+  bool ok = true;
+  for_each_hard_stencil(hard, [&](const auto& term, std::size_t i, int row) {
+    using T = std::decay_t<decltype(term)>;
+    LocalEnergy<T::stencil_dofs> le;
+    if (!term.lagrangian(i, c, lambda.segment<T::rows>(row), le)) {
+      ok = false;
+      return;
+    }
+    const auto d = term.dofs(i);
+    for (int a = 0; a < T::stencil_dofs; ++a)
+      for (int b = 0; b < T::stencil_dofs; ++b)
+        if (le.hessian(a, b) != 0.0)
+          out.emplace_back(d[static_cast<std::size_t>(a)], d[static_cast<std::size_t>(b)], le.hessian(a, b));
+  });
+  return ok;
+}
+
+/// The hard connections of a model as ImplicitEuler's equality constraints (set_constraints): the
+/// same rows and derivatives as solve_static_hard, inside every implicit Euler Newton solve.
+template <class Model>
+class HardConstraintSet final : public EqualityConstraints {
+public:
+  HardConstraintSet(const Model& model, const HardConstraintTerms& hard) : model_(&model), hard_(&hard) {}
+  [[nodiscard]] int rows() const override { return constraint_rows(*hard_); }
+  bool evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& C, Eigen::SparseMatrix<double>& J) const override {
+    return evaluate_constraints(*hard_, model_->configuration(x), C, J) && C.allFinite();
+  }
+  bool lagrangian_hessian(const Eigen::VectorXd& x, const Eigen::VectorXd& lambda,
+                          std::vector<Eigen::Triplet<double>>& out) const override {
+    return constraint_hessian(*hard_, model_->configuration(x), lambda, out);
+  }
+
+private:
+  const Model* model_;
+  const HardConstraintTerms* hard_;
+};
 
 struct HardSolveReport {
   int iterations = 0;
@@ -354,48 +385,16 @@ HardSolveReport solve_static_hard(const Model& model, const HardConstraintTerms&
   for (int it = 0; it < max_iterations; ++it) {
     const Eigen::SparseMatrix<double> H = model.hessian(q, HessianProjection::none);
     std::vector<Eigen::Triplet<double>> trip;
-    // the constraints' part of the Lagrangian Hessian, sum_k lambda_k Hess C_k
-    {
-      const Configuration cfg = model.configuration(q);
-      int row = 0;
-      std::apply(
-          [&](const auto&... t) {
-            (
-                [&](const auto& term) {
-                  using T = std::decay_t<decltype(term)>;
-                  LocalEnergy<T::stencil_dofs> le;
-                  for (std::size_t i = 0; i < term.size(); ++i) {
-                    const Eigen::Matrix<double, T::rows, 1> li = lambda.segment<T::rows>(row);
-                    row += T::rows;
-                    if (!term.lagrangian(i, cfg, li, le))
-                      raise<solver_error>("solve_static_hard: constraint not admissible");
-                    const auto d = term.dofs(i);
-                    for (int a2 = 0; a2 < T::stencil_dofs; ++a2)
-                      for (int b2 = 0; b2 < T::stencil_dofs; ++b2) {
-                        const int fa = free_index[static_cast<std::size_t>(d[static_cast<std::size_t>(a2)])];
-                        const int fb = free_index[static_cast<std::size_t>(d[static_cast<std::size_t>(b2)])];
-                        if (fa >= 0 && fb >= 0 && le.hessian(a2, b2) != 0.0)
-                          trip.emplace_back(fa, fb, le.hessian(a2, b2));
-                      }
-                  }
-                }(t),
-                ...);
-          },
-          hard);
-    }
+    // the constraints' part of the Lagrangian Hessian, sum_k lambda_k Hess C_k, the elastic Hessian
+    // and the constraint Jacobian (integrate/constraints.hpp's KKT helpers)
+    std::vector<Eigen::Triplet<double>> global;
+    if (!constraint_hessian(hard, model.configuration(q), lambda, global))
+      raise<solver_error>("solve_static_hard: constraint not admissible");
     for (int k = 0; k < H.outerSize(); ++k)
-      for (Eigen::SparseMatrix<double>::InnerIterator e(H, k); e; ++e) {
-        const int a = free_index[static_cast<std::size_t>(e.row())],
-                  b = free_index[static_cast<std::size_t>(e.col())];
-        if (a >= 0 && b >= 0) trip.emplace_back(a, b, e.value());
-      }
-    for (int k = 0; k < J.outerSize(); ++k)
-      for (Eigen::SparseMatrix<double>::InnerIterator e(J, k); e; ++e) {
-        const int b = free_index[static_cast<std::size_t>(e.col())];
-        if (b < 0) continue;
-        trip.emplace_back(nf + static_cast<int>(e.row()), b, e.value());
-        trip.emplace_back(b, nf + static_cast<int>(e.row()), e.value());
-      }
+      for (Eigen::SparseMatrix<double>::InnerIterator e(H, k); e; ++e)
+        global.emplace_back(static_cast<int>(e.row()), static_cast<int>(e.col()), e.value());
+    detail::append_free_block(global, free_index, trip);
+    detail::append_constraint_jacobian(J, free_index, nf, trip);
     Eigen::SparseMatrix<double> K(nf + m, nf + m);
     K.setFromTriplets(trip.begin(), trip.end());
     K.makeCompressed();

@@ -148,11 +148,13 @@ public:
                 LocalEnergy<stencil_dofs>& out) const {
     const Stencil& st = stencils_[i];
     if (!admissible(st, c)) return false;
-    auto energy = [&st](const auto& m, const auto& n) {
-      return twist_energy<typename std::decay_t<decltype(m[0])>::Scalar>(st, m, n) +
-             bending_energy<typename std::decay_t<decltype(m[0])>::Scalar>(st, m, n);
-    };
-    return Layout::evaluate(st.a, st.b, st.sign_a, st.sign_b, c, req, energy, out);
+    return Layout::evaluate(st.a, st.b, st.sign_a, st.sign_b, c, req, energy_of(st), out);
+  }
+  /// The exact, unprojected derivatives by the direct Dual<18> chain rule (the tests' reference).
+  bool evaluate_reference(std::size_t i, const Configuration& c, LocalEnergy<stencil_dofs>& out) const {
+    const Stencil& st = stencils_[i];
+    if (!admissible(st, c)) return false;
+    return Layout::evaluate_reference(st.a, st.b, st.sign_a, st.sign_b, c, energy_of(st), out);
   }
 
   /// After an accepted step: delta_old <- the tracked angle at the accepted state (§5.1.1).
@@ -165,6 +167,12 @@ public:
   }
 
 private:
+  static auto energy_of(const Stencil& st) {
+    return [&st](const auto& m, const auto& n) {
+      using T = typename std::decay_t<decltype(m[0])>::Scalar;
+      return twist_energy<T>(st, m, n) + bending_energy<T>(st, m, n);
+    };
+  }
   template <class T>
   static T tracked_twist(const Stencil& st, const Frame<T>& m, const Frame<T>& n) {
     return Policy::template angle<T>([&](double r) { return transported_twist<T>(m, n, r); }, st.previous);

@@ -17,13 +17,18 @@
 // with l_bar the Voronoi length (|e0_bar| + |e1_bar|)/2, B = diag(Y I1, Y I2) averaged over the two
 // edges, beta = G J. kappa_bar and m_bar are measured in the rest configuration, so a rod with
 // natural curvature and twist (a helix) is at rest there. The energy is a smooth function of the
-// 11 stencil DOFs (x_{i-1}, x_i, x_{i+1}, theta_0, theta_1) given the stored frames; its exact
-// gradient and Hessian come from Dual<11> (including the derivatives of the time-parallel
-// transport and of the reference twist).
+// 11 stencil DOFs (x_{i-1}, x_i, x_{i+1}, theta_0, theta_1) given the stored frames. It is also a
+// function of the two edges' material frames alone (parts_from_frames), so its exact gradient and
+// Hessian (including the derivatives of the time-parallel transport and of the reference twist)
+// come from frame_pair_derivatives (elastic/frame_energy.hpp): Dual<4> per edge frame (over the
+// edge vector and the angle), Dual<6> for
+// the energy over the frames' rotation vectors instead of one Dual<11> over the stencil (bench_connect's
+// before / after table compares both in one run).
 #include <anydim/core/errors.hpp>
 #include <anydim/core/vec.hpp>
 #include <anydim/elastic/dual.hpp>
 #include <anydim/elastic/energy_concepts.hpp>
+#include <anydim/elastic/frame_energy.hpp>
 #include <anydim/elastic/material.hpp>
 #include <anydim/elastic/projection.hpp>
 #include <anydim/elastic/rod_frames.hpp>
@@ -127,13 +132,22 @@ public:
     p.curvature[0] = T(0.5) * kb.dot(m0[1] + m1[1]); // eq. 4.6
     p.curvature[1] = T(-0.5) * kb.dot(m0[0] + m1[0]);
     p.twist = theta1 - theta0 + reference_twist_from_directors<T>(j, t0, t1, r0, r1);
-    const Eigen::Matrix<T, 2, 1> dk = p.curvature - j.rest_curvature.template cast<T>();
-    const T il = T(1.0 / j.voronoi_length);
-    p.bending = T(0.5) * il *
-                (dk[0] * dk[0] * T(j.bending(0, 0)) + T(2.0 * j.bending(0, 1)) * dk[0] * dk[1] +
-                 dk[1] * dk[1] * T(j.bending(1, 1))); // eq. 4.5
-    const T dm = p.twist - T(j.rest_twist);
-    p.twisting = T(0.5 * j.twisting) * il * dm * dm; // eq. 4.4
+    set_energies<T>(j, p);
+    return p;
+  }
+  /// The same parts from the two edges' material frames f_k = {m1_k, m2_k, t_k}: the twist is the
+  /// angle about t1 from the space-parallel transport of m1_0 to m1_1, which equals
+  /// theta1 - theta0 + reference twist up to the constant 2 pi multiple `twist_offset` (the transport
+  /// P_{t0->t1} maps a rotation about t0 to the same rotation about t1).
+  template <class T>
+  static Parts<T> parts_from_frames(const Joint& j, const DirectorFrame<T>& f0, const DirectorFrame<T>& f1,
+                                    double twist_offset) {
+    const Vec3T<T> kb = curvature_binormal<T>(f0[2], f1[2]);
+    Parts<T> p;
+    p.curvature[0] = T(0.5) * kb.dot(Vec3T<T>(f0[1] + f1[1])); // eq. 4.6
+    p.curvature[1] = T(-0.5) * kb.dot(Vec3T<T>(f0[0] + f1[0]));
+    p.twist = signed_angle<T>(parallel_transport<T>(f0[0], f0[2], f1[2]), f1[0], f1[2]) + T(twist_offset);
+    set_energies<T>(j, p);
     return p;
   }
   /// Parts of joint i in configuration c (for tests and diagnostics).
@@ -159,20 +173,38 @@ public:
       out.value = p.bending + p.twisting;
       return std::isfinite(out.value);
     }
-    using D = Dual<11>;
-    std::array<Vec3T<D>, 3> xd;
-    for (int v = 0; v < 3; ++v)
-      for (int k = 0; k < 3; ++k)
-        xd[static_cast<std::size_t>(v)][k] = D::variable(x[static_cast<std::size_t>(v)][k], 3 * v + k);
-    const auto p = parts<D>(j, frames, xd, D::variable(th0, 9), D::variable(th1, 10));
-    const D E = p.bending + p.twisting;
-    out.value = E.value();
-    out.gradient = E.gradient();
-    if (req.hessian()) {
-      out.hessian = E.hessian();
-      project_psd<11>(out.hessian, req.projection);
-    }
-    return std::isfinite(out.value) && out.gradient.allFinite();
+    // derivatives: each edge's material frame with Dual<4> over (its edge vector, its angle), the
+    // energy over the frames' rotation vectors with Dual<6> (elastic/frame_energy.hpp)
+    const std::array<DirectorFrame<Dual<4>>, 2> f{edge_frame(j, frames, 0, x[0], x[1], th0),
+                                                  edge_frame(j, frames, 1, x[1], x[2], th1)};
+    const double psi = signed_angle<double>(parallel_transport<double>(detail::frame_values(f[0])[0], t0, t1),
+                                            detail::frame_values(f[1])[0], t1);
+    const double twist = parts<double>(j, frames, x, th0, th1).twist;
+    constexpr double two_pi = 2.0 * std::numbers::pi;
+    const double offset = two_pi * std::round((twist - psi) / two_pi);
+    auto energy = [&j, offset](const auto& m0, const auto& m1) {
+      using T = typename std::decay_t<decltype(m0[0])>::Scalar;
+      const Parts<T> p = parts_from_frames<T>(j, m0, m1, offset);
+      return T(p.bending + p.twisting);
+    };
+    // local DOFs of edge k: (x_{k+1} - x_k, theta_k)
+    static const std::array<Eigen::Matrix<double, 4, 11>, 2> map = [] {
+      std::array<Eigen::Matrix<double, 4, 11>, 2> m;
+      for (int k = 0; k < 2; ++k) {
+        m[static_cast<std::size_t>(k)].setZero();
+        for (int c = 0; c < 3; ++c) {
+          m[static_cast<std::size_t>(k)](c, 3 * k + c) = -1.0;
+          m[static_cast<std::size_t>(k)](c, 3 * (k + 1) + c) = 1.0;
+        }
+        m[static_cast<std::size_t>(k)](3, 9 + k) = 1.0;
+      }
+      return m;
+    }();
+    frame_pair_derivatives<11, 4, 4>(f[0], f[1], map[0], map[1], energy, req.hessian(), out.value,
+                                     out.gradient, out.hessian);
+    if (req.hessian()) project_psd<11>(out.hessian, req.projection);
+    return std::isfinite(out.value) && out.gradient.allFinite() &&
+           (!req.hessian() || out.hessian.allFinite());
   }
 
   /// After an accepted step (frames already transported): store each joint's reference twist, the
@@ -185,6 +217,26 @@ public:
   }
 
 private:
+  template <class T>
+  static void set_energies(const Joint& j, Parts<T>& p) {
+    const Eigen::Matrix<T, 2, 1> dk = p.curvature - j.rest_curvature.template cast<T>();
+    const T il = T(1.0 / j.voronoi_length);
+    p.bending = T(0.5) * il *
+                (dk[0] * dk[0] * T(j.bending(0, 0)) + T(2.0 * j.bending(0, 1)) * dk[0] * dk[1] +
+                 dk[1] * dk[1] * T(j.bending(1, 1))); // eq. 4.5
+    const T dm = p.twist - T(j.rest_twist);
+    p.twisting = T(0.5 * j.twisting) * il * dm * dm; // eq. 4.4
+  }
+  /// Material frame of the joint's edge k as a Dual<4> function of (edge vector b - a, theta_k).
+  static DirectorFrame<Dual<4>> edge_frame(const Joint& j, const RodFrames& frames, int k, const Vec3& a,
+                                           const Vec3& b, double theta) {
+    using D = Dual<4>;
+    Vec3T<D> e;
+    for (int c = 0; c < 3; ++c)
+      e[c] = D::variable(b[c] - a[c], c);
+    return frames.material_frame<D>(j.edges[static_cast<std::size_t>(k)], Vec3T<D>::Zero(), e,
+                                    D::variable(theta, 3));
+  }
   static const RodFrames* frames_of(const Configuration& c) {
     if (c.frames() == nullptr)
       raise<input_error>("DiscreteElasticRod: the configuration carries no rod frames");

@@ -23,8 +23,11 @@
 #include <anydim/core/timer.hpp>
 #include <anydim/core/vec.hpp>
 #include <anydim/elastic/energy_concepts.hpp>
+#include <anydim/integrate/constraints.hpp>
 #include <anydim/integrate/detail/assembly.hpp>
 #include <anydim/integrate/linear_solver.hpp>
+
+#include <Eigen/SparseLU>
 
 #include <algorithm>
 #include <chrono>
@@ -92,6 +95,7 @@ struct IntegratorOptions {
   int max_halvings = 6;
   double armijo = 1e-4;
   int max_line_search = 40;
+  double constraint_tolerance = 1e-10; // constrained solves: converged when max |C| <= this as well
   std::optional<GroundPlane> ground;
 };
 
@@ -108,6 +112,7 @@ struct NewtonReport {
   double assembly_seconds = 0.0;
   double linear_seconds = 0.0; // factorisation + solve
   double seconds = 0.0;
+  double constraint_norm = 0.0; // max |C| at the last iterate (constrained solves only)
 };
 
 struct StepReport {
@@ -206,6 +211,21 @@ public:
       raise<input_error>("ImplicitEuler::set_external_force: bad vector");
     external_ = f;
   }
+
+  // --- equality constraints (hard connections) ------------------------------------------------------
+  /// Imposes C(x) = 0 in every Newton solve (step and solve_static): each iterate solves the KKT system
+  ///   [ A   J^T ] [ p  ]   [ -(grad Phi + J^T lambda) ]
+  ///   [ J   0   ] [ dl ] = [ -C                       ]
+  /// over the free DOFs (A: the incremental potential's Hessian as in the unconstrained solve, plus
+  /// sum_k lambda_k Hess C_k) by sparse LU (the KKT matrix is symmetric indefinite), with a backtracking
+  /// line search on the l1 exact-penalty merit Phi + mu |C|_1 (mu >= 2 |lambda|_inf; Nocedal & Wright,
+  /// §18.3). The multipliers are warm-started from the last step. nullptr removes the constraints.
+  void set_constraints(std::shared_ptr<const EqualityConstraints> c) {
+    constraints_ = std::move(c);
+    multipliers_.resize(0);
+  }
+  /// Multipliers lambda of the last constrained solve (constraint forces -J^T lambda).
+  [[nodiscard]] const Eigen::VectorXd& multipliers() const { return multipliers_; }
 
   // --- energies --------------------------------------------------------------------------------------
   [[nodiscard]] double kinetic_energy() const { return 0.5 * v_.dot(model_->mass().cwiseProduct(v_)); }
@@ -505,6 +525,7 @@ private:
       if (!rep.converged) why = "a stencil is not admissible at the scripted configuration";
       return rep.converged;
     }
+    if (constraints_) return newton_constrained(h, x, xn, vn, fext, max_iterations, rep, why, t_start);
     const int nf = static_cast<int>(free_.size());
     Eigen::VectorXd r(nf), p = Eigen::VectorXd::Zero(nf), xt;
     Matrix& A = assembler_.matrix();
@@ -585,12 +606,7 @@ private:
         return false;
       }
       // convergence criterion on the step
-      double step = 0.0;
-      for (int i = 0; i < nf; ++i) {
-        const int d = free_[static_cast<std::size_t>(i)];
-        const double tol = options_.newton_tolerance * (model_->layout().is_angle(d) ? 1.0 : size_);
-        step = std::max(step, std::abs(p[i]) / tol);
-      }
+      const double step = step_measure(p);
       rep.step_norms.push_back(step * options_.newton_tolerance);
       rep.iterations = it + 1;
       // backtracking line search on Phi
@@ -632,6 +648,142 @@ private:
     return false;
   }
 
+  /// max_i |p_i| / tol_i over the free DOFs (tol: newton_tolerance times the model size for
+  /// positions, in radians for angles): the Newton step criterion (<= 1: converged).
+  [[nodiscard]] double step_measure(const Eigen::VectorXd& p) const {
+    double step = 0.0;
+    for (std::size_t i = 0; i < free_.size(); ++i) {
+      const double tol = options_.newton_tolerance * (model_->layout().is_angle(free_[i]) ? 1.0 : size_);
+      step = std::max(step, std::abs(p[static_cast<Eigen::Index>(i)]) / tol);
+    }
+    return step;
+  }
+
+  /// Newton on the incremental potential with the equality constraints (set_constraints).
+  bool newton_constrained(double h, Eigen::VectorXd& x, const Eigen::VectorXd& xn, const Eigen::VectorXd& vn,
+                          const Eigen::VectorXd& fext, int max_iterations, NewtonReport& rep,
+                          std::string& why, double t_start) {
+    const int nf = static_cast<int>(free_.size()), m = constraints_->rows(), n = static_cast<int>(x.size());
+    std::vector<int> free_index(static_cast<std::size_t>(n), -1);
+    for (int i = 0; i < nf; ++i)
+      free_index[static_cast<std::size_t>(free_[static_cast<std::size_t>(i)])] = i;
+    if (multipliers_.size() != m) multipliers_ = Eigen::VectorXd::Zero(m);
+    Eigen::VectorXd& lambda = multipliers_;
+    const Matrix& A = assembler_.matrix();
+    Eigen::VectorXd r, C, rt, Ct, xt;
+    Eigen::SparseMatrix<double> J, Jt;
+    double mu = 0.0, phi = 0.0;
+    const HessianProjection proj = options_.projection;
+    if (!constraints_->evaluate(x, C, J)) {
+      why = "a constraint is not defined at the start configuration";
+      return false;
+    }
+    for (int it = 0; it < max_iterations; ++it) {
+      if (!potential(h, x, xn, vn, fext, proj, true, phi, &r, rep)) {
+        why = "NaN or inadmissible stencil during constrained Newton";
+        return false;
+      }
+      std::vector<Eigen::Triplet<double>> trip, hc;
+      trip.reserve(static_cast<std::size_t>(2 * A.nonZeros() + 2 * J.nonZeros()));
+      for (int k = 0; k < A.outerSize(); ++k)
+        for (Matrix::InnerIterator e(A, k); e; ++e) {
+          trip.emplace_back(static_cast<int>(e.row()), static_cast<int>(e.col()), e.value());
+          if (e.row() != e.col())
+            trip.emplace_back(static_cast<int>(e.col()), static_cast<int>(e.row()), e.value());
+        }
+      if (!constraints_->lagrangian_hessian(x, lambda, hc)) {
+        why = "a constraint Hessian is not defined during constrained Newton";
+        return false;
+      }
+      detail::append_free_block(hc, free_index, trip);
+      detail::append_constraint_jacobian(J, free_index, nf, trip);
+      Eigen::SparseMatrix<double> K(nf + m, nf + m);
+      K.setFromTriplets(trip.begin(), trip.end());
+      K.makeCompressed();
+      const Eigen::VectorXd jl = J.transpose() * lambda;
+      Eigen::VectorXd rhs(nf + m);
+      for (int i = 0; i < nf; ++i)
+        rhs[i] = -(r[i] + jl[free_[static_cast<std::size_t>(i)]]);
+      rhs.tail(m) = -C;
+      rep.residuals.push_back(rhs.norm());
+      const double t0 = now();
+      Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+      {
+        auto s = timer_.scope("factorize (KKT)");
+        lu.compute(K);
+      }
+      ++rep.factorizations;
+      if (lu.info() != Eigen::Success) {
+        why = "the KKT matrix is singular (redundant or conflicting constraints?)";
+        return false;
+      }
+      const Eigen::VectorXd step = lu.solve(rhs);
+      rep.linear_seconds += now() - t0;
+      ++rep.linear_iterations;
+      if (!step.allFinite()) {
+        why = "the KKT solve produced a non-finite step";
+        return false;
+      }
+      const double snorm = step_measure(step.head(nf));
+      rep.step_norms.push_back(snorm * options_.newton_tolerance);
+      rep.iterations = it + 1;
+      // line search on the l1 exact-penalty merit phi + mu |C|_1 (J p = -C: slope r.p - mu |C|_1)
+      const Eigen::VectorXd l_new = lambda + step.tail(m);
+      if (m > 0) mu = std::max(mu, 2.0 * l_new.lpNorm<Eigen::Infinity>());
+      const double c1 = C.lpNorm<1>();
+      const double slope = r.dot(step.head(nf)) - mu * c1, merit0 = phi + mu * c1;
+      double a = 1.0;
+      bool accepted = false;
+      auto ls = timer_.scope("line search");
+      for (int k = 0; k < options_.max_line_search; ++k) {
+        xt = x;
+        for (int i = 0; i < nf; ++i)
+          xt[free_[static_cast<std::size_t>(i)]] += a * step[i];
+        double phit = 0.0;
+        if (constraints_->evaluate(xt, Ct, Jt) &&
+            potential(h, xt, xn, vn, fext, proj, false, phit, nullptr, rep)) {
+          const double merit = phit + mu * Ct.lpNorm<1>();
+          if ((slope < 0.0 && merit <= merit0 + options_.armijo * a * slope) ||
+              (snorm * a <= 1.0 && merit <= merit0 + 1e-12 * std::abs(merit0))) {
+            accepted = true;
+            break;
+          }
+          if (slope >= 0.0 && Ct.norm() < (1.0 - 1e-4 * a) * C.norm() + 1e-300 &&
+              phit <= phi + 1e-9 * std::abs(phi)) {
+            accepted = true;
+            break;
+          }
+        }
+        a *= 0.5;
+        ++rep.line_search_backtracks;
+      }
+      if (!accepted) {
+        rep.constraint_norm = m > 0 ? C.lpNorm<Eigen::Infinity>() : 0.0;
+        if (snorm <= 1.0 && rep.constraint_norm <= options_.constraint_tolerance) {
+          rep.converged = true;
+          rep.seconds = now() - t_start;
+          return true;
+        }
+        why = "the constrained line search found no decrease of the merit function";
+        return false;
+      }
+      x = xt;
+      C = Ct;
+      J = Jt;
+      lambda += a * step.tail(m);
+      rep.constraint_norm = m > 0 ? C.lpNorm<Eigen::Infinity>() : 0.0;
+      if (snorm * a <= 1.0 && rep.constraint_norm <= options_.constraint_tolerance) {
+        rep.converged = true;
+        rep.seconds = now() - t_start;
+        return true;
+      }
+    }
+    why = "constrained Newton did not converge within the allowed iterations (|C| = " +
+          std::to_string(C.size() > 0 ? C.lpNorm<Eigen::Infinity>() : 0.0) + ")";
+    rep.seconds = now() - t_start;
+    return false;
+  }
+
   static double now() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   }
@@ -652,6 +804,8 @@ private:
   SymmetricSolver solver_;
   StageTimer timer_;
   NewtonReport last_;
+  std::shared_ptr<const EqualityConstraints> constraints_; // hard constraints (none: unconstrained path)
+  Eigen::VectorXd multipliers_;
 };
 
 } // namespace anydim

@@ -6,18 +6,18 @@
 //   [shared vertices | A's other vertices | B's other vertices] (3 DOFs each), [A's angles | B's angles].
 // Its energy is E(f_A, f_B) with f = (m1, m2, m3) in R^9 per side and f_A = f_A(x_A, theta_A). The
 // derivatives are taken in two exact forward-mode stages instead of one large dual number:
-//   1. each side's frame with Dual<P> (P = 3 vertex slots + angle slots of that side): the value,
-//      the 9 x P Jacobian J and the nine P x P Hessians H_k of the frame components;
-//   2. E with Dual<18> over (f_A, f_B): gradient g and Hessian G (18 x 18);
-// then  grad = J^T g,   Hess = J^T G J + sum_k g_k H_k  (chain rule, J scattered to the stencil).
-// This keeps the dual numbers small when a side has many slots (a vertex-normal one-ring) and does
-// not depend on the frames being orthonormal functions (E is differentiated as a function of 18
-// free numbers).
+//   1. each side's frame with Dual<P> (P = 3 vertex slots + angle slots of that side);
+//   2. E over the 6 rotation-vector perturbations of the two frames with Dual<6>;
+// combined by the chain rule of elastic/frame_energy.hpp (exact because every side's frame is an
+// orthonormal function of its DOFs). This keeps the dual numbers small when a side has many slots
+// (a vertex-normal one-ring) and E's dual 6-dimensional (21 packed Hessian entries instead of the
+// 171 of a Dual<18> over the 18 frame entries; evaluate_reference keeps that path for the tests).
 #include <anydim/connect/frame.hpp>
 #include <anydim/connect/side_concepts.hpp>
 #include <anydim/core/errors.hpp>
 #include <anydim/elastic/dual.hpp>
 #include <anydim/elastic/energy_concepts.hpp>
+#include <anydim/elastic/frame_energy.hpp>
 #include <anydim/elastic/projection.hpp>
 
 #include <array>
@@ -49,14 +49,6 @@ void project_stencil_hessian(Eigen::Matrix<double, N, N>& H, HessianProjection m
   }
 }
 
-/// Frame value and derivatives of one side with respect to its P local DOFs.
-template <int P>
-struct SideDerivatives {
-  Frame<double> frame;
-  Eigen::Matrix<double, 9, P> jacobian;
-  std::array<Eigen::Matrix<double, P, P>, 9> hessian;
-};
-
 template <Side S>
 inline constexpr int side_dofs = 3 * S::vertex_slots + S::angle_slots;
 
@@ -74,31 +66,6 @@ SideInputs<S> gather(const S& s, const Configuration& c) {
   for (int k = 0; k < S::angle_slots; ++k)
     in.theta[static_cast<std::size_t>(k)] = c.theta(s.angle(k));
   return in;
-}
-
-/// Stage 1: the side's frame with exact first and second derivatives (local DOF order: the vertex
-/// slots' coordinates, then the angle slots).
-template <Side S>
-void side_derivatives(const S& s, const SideInputs<S>& in, const RodFrames* frames, bool hessian,
-                      SideDerivatives<side_dofs<S>>& out) {
-  constexpr int P = side_dofs<S>;
-  using D = Dual<P>;
-  std::array<Vec3T<D>, S::vertex_slots> x;
-  std::array<D, S::angle_slots> th;
-  for (int k = 0; k < S::vertex_slots; ++k)
-    for (int j = 0; j < 3; ++j)
-      x[static_cast<std::size_t>(k)][j] = D::variable(in.x[static_cast<std::size_t>(k)][j], 3 * k + j);
-  for (int k = 0; k < S::angle_slots; ++k)
-    th[static_cast<std::size_t>(k)] =
-        D::variable(in.theta[static_cast<std::size_t>(k)], 3 * S::vertex_slots + k);
-  const Frame<D> f = s.template frame<D>(x, th, frames);
-  for (int c = 0; c < 3; ++c)
-    for (int j = 0; j < 3; ++j) {
-      const D& v = f[static_cast<std::size_t>(c)][j];
-      out.frame[static_cast<std::size_t>(c)][j] = v.value();
-      out.jacobian.row(3 * c + j) = v.gradient().transpose();
-      if (hessian) out.hessian[static_cast<std::size_t>(3 * c + j)] = v.hessian();
-    }
 }
 
 /// Layout of the stencil of two sides sharing S::shared_vertices vertices.
@@ -165,9 +132,35 @@ struct TwoSided {
       acheck(b.angle(k), B::kind);
   }
 
+  /// The side's frame as a Dual<P> function of its local DOFs (vertex coordinates, then angles),
+  /// oriented by s (oriented()).
+  template <Side S>
+  static DirectorFrame<Dual<side_dofs<S>>> dual_frame(const S& s, const SideInputs<S>& in,
+                                                      const RodFrames* frames, int sign) {
+    using D = Dual<side_dofs<S>>;
+    std::array<Vec3T<D>, S::vertex_slots> x;
+    std::array<D, S::angle_slots> th;
+    for (int k = 0; k < S::vertex_slots; ++k)
+      for (int j = 0; j < 3; ++j)
+        x[static_cast<std::size_t>(k)][j] = D::variable(in.x[static_cast<std::size_t>(k)][j], 3 * k + j);
+    for (int k = 0; k < S::angle_slots; ++k)
+      th[static_cast<std::size_t>(k)] =
+          D::variable(in.theta[static_cast<std::size_t>(k)], 3 * S::vertex_slots + k);
+    return oriented<D>(s.template frame<D>(x, th, frames), sign);
+  }
+  template <int P, int (*Map)(int)>
+  static constexpr std::array<int, P> local_map() {
+    std::array<int, P> m{};
+    for (int p = 0; p < P; ++p)
+      m[static_cast<std::size_t>(p)] = Map(p);
+    return m;
+  }
+
   /// Exact value / gradient / Hessian of E(f_A, f_B) over the stencil. `energy(fa, fb)` is a generic
-  /// callable returning T for Frame<T> arguments (T = double and Dual<18>); `sa`, `sb` orient the
-  /// frames (oriented()). Returns false when a value is not finite.
+  /// callable returning T for Frame<T> arguments (T = double and Dual<6>); `sa`, `sb` orient the
+  /// frames (oriented()). The derivatives go through the rotation-vector reduction of
+  /// elastic/frame_energy.hpp (the frames are orthonormal functions of the DOFs): Dual<P> per side
+  /// for the frames, Dual<6> for E. Returns false when a value is not finite.
   template <class Energy>
   static bool evaluate(const A& a, const B& b, int sa, int sb, const Configuration& c, const EvalRequest& req,
                        const Energy& energy, LocalEnergy<dofs>& out) {
@@ -180,58 +173,57 @@ struct TwoSided {
       out.value = energy(fa, fb);
       return std::isfinite(out.value);
     }
-    SideDerivatives<pa> da;
-    SideDerivatives<pb> db;
-    side_derivatives(a, ia, frames, req.hessian(), da);
-    side_derivatives(b, ib, frames, req.hessian(), db);
-    // orientation: rows of m2 and m3 change sign with s
-    auto orient = [](auto& d, int s) {
-      if (s > 0) return;
-      d.frame = oriented<double>(d.frame, s);
-      for (int r = 3; r < 9; ++r) {
-        d.jacobian.row(r) *= -1.0;
-        d.hessian[static_cast<std::size_t>(r)] *= -1.0;
-      }
-    };
-    orient(da, sa);
-    orient(db, sb);
+    static constexpr std::array<int, pa> map_a = local_map<pa, &local_a>();
+    static constexpr std::array<int, pb> map_b = local_map<pb, &local_b>();
+    frame_pair_derivatives<dofs, pa, pb>(dual_frame(a, ia, frames, sa), dual_frame(b, ib, frames, sb), map_a,
+                                         map_b, energy, req.hessian(), out.value, out.gradient, out.hessian);
+    if (req.hessian()) project_stencil_hessian(out.hessian, req.projection);
+    return std::isfinite(out.value) && out.gradient.allFinite() &&
+           (!req.hessian() || out.hessian.allFinite());
+  }
+
+  /// The same derivatives by the direct two-stage chain rule (frames with Dual<P>, E with Dual<18>
+  /// over the 18 frame entries as free numbers): the reference the tests compare evaluate() with.
+  template <class Energy>
+  static bool evaluate_reference(const A& a, const B& b, int sa, int sb, const Configuration& c,
+                                 const Energy& energy, LocalEnergy<dofs>& out) {
+    const RodFrames* frames = c.frames();
+    const auto da = dual_frame(a, gather(a, c), frames, sa);
+    const auto db = dual_frame(b, gather(b, c), frames, sb);
     using D = Dual<18>;
     Frame<D> fa, fb;
     for (int r = 0; r < 3; ++r)
       for (int j = 0; j < 3; ++j) {
-        fa[static_cast<std::size_t>(r)][j] = D::variable(da.frame[static_cast<std::size_t>(r)][j], 3 * r + j);
+        fa[static_cast<std::size_t>(r)][j] =
+            D::variable(da[static_cast<std::size_t>(r)][j].value(), 3 * r + j);
         fb[static_cast<std::size_t>(r)][j] =
-            D::variable(db.frame[static_cast<std::size_t>(r)][j], 9 + 3 * r + j);
+            D::variable(db[static_cast<std::size_t>(r)][j].value(), 9 + 3 * r + j);
       }
     const D E = energy(fa, fb);
     out.value = E.value();
     const Eigen::Matrix<double, 18, 1> g = E.gradient();
-    // J (18 x dofs): the frames' Jacobians scattered to the stencil
     Eigen::Matrix<double, 18, dofs> J = Eigen::Matrix<double, 18, dofs>::Zero();
-    for (int p = 0; p < pa; ++p)
-      J.template block<9, 1>(0, local_a(p)) += da.jacobian.col(p);
-    for (int p = 0; p < pb; ++p)
-      J.template block<9, 1>(9, local_b(p)) += db.jacobian.col(p);
+    for (int r = 0; r < 9; ++r) {
+      const auto& va = da[static_cast<std::size_t>(r / 3)][r % 3];
+      const auto& vb = db[static_cast<std::size_t>(r / 3)][r % 3];
+      for (int p = 0; p < pa; ++p)
+        J(r, local_a(p)) = va.d(p);
+      for (int p = 0; p < pb; ++p)
+        J(9 + r, local_b(p)) = vb.d(p);
+    }
     out.gradient = J.transpose() * g;
-    if (req.hessian()) {
-      out.hessian.noalias() = J.transpose() * E.hessian() * J;
-      Eigen::Matrix<double, pa, pa> Ha = Eigen::Matrix<double, pa, pa>::Zero();
-      Eigen::Matrix<double, pb, pb> Hb = Eigen::Matrix<double, pb, pb>::Zero();
-      for (int k = 0; k < 9; ++k) {
-        if (g[k] != 0.0) Ha += g[k] * da.hessian[static_cast<std::size_t>(k)];
-        if (g[9 + k] != 0.0) Hb += g[9 + k] * db.hessian[static_cast<std::size_t>(k)];
-      }
+    out.hessian = J.transpose() * E.hessian() * J;
+    for (int r = 0; r < 9; ++r) {
+      const auto& va = da[static_cast<std::size_t>(r / 3)][r % 3];
+      const auto& vb = db[static_cast<std::size_t>(r / 3)][r % 3];
       for (int p = 0; p < pa; ++p)
         for (int q = 0; q < pa; ++q)
-          out.hessian(local_a(p), local_a(q)) += Ha(p, q);
+          out.hessian(local_a(p), local_a(q)) += g[r] * va.dd(p, q);
       for (int p = 0; p < pb; ++p)
         for (int q = 0; q < pb; ++q)
-          out.hessian(local_b(p), local_b(q)) += Hb(p, q);
-      out.hessian = 0.5 * (out.hessian + out.hessian.transpose()).eval();
-      project_stencil_hessian(out.hessian, req.projection);
+          out.hessian(local_b(p), local_b(q)) += g[9 + r] * vb.dd(p, q);
     }
-    return std::isfinite(out.value) && out.gradient.allFinite() &&
-           (!req.hessian() || out.hessian.allFinite());
+    return std::isfinite(out.value) && out.gradient.allFinite() && out.hessian.allFinite();
   }
 };
 

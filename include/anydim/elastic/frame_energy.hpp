@@ -1,0 +1,172 @@
+#pragma once
+// Exact gradient and Hessian of an energy of two orthonormal frames (DESIGN 1.7), used by the
+// discrete-elastic-rod joint (two edges' material frames, eq. 4.4-4.6) and by every connection
+// energy (two sides' frames, thesis §5.1-5.2).
+//
+// Setting: frames F_A(p_A), F_B(p_B) (columns m1, m2, m3), each an EXACTLY orthonormal function of
+// its side's P local DOFs, and an energy E(F_A, F_B) written once as a template over the scalar.
+// Instead of differentiating E as a function of 18 free numbers (a Dual<18>, 171 packed Hessian
+// entries per operation), E is differentiated over the 6 rotation-vector perturbations
+//   F(phi) = exp([phi]) F,  m_i(phi) = m_i + phi x m_i + 1/2 phi x (phi x m_i) + O(|phi|^3)
+// with a Dual<6> at phi = 0 (the truncated series is exact to second order: g~ = dE/dphi and
+// H~ = d2E/dphi2 are exact). With phi(p) = log(F(p) F(p0)^T) (so E(F(p)) = E~(phi(p)) exactly),
+// the skew part of log(I + X) = X - X^2/2 + ... is that of X to second order (X^2 is symmetric at
+// first order), hence
+//   dphi/dp_j      = 1/2 sum_i m_i x dm_i/dp_j              (the angular velocity of the frame)
+//   d2phi/dp_j dp_k = 1/2 sum_i m_i x d2m_i/dp_j dp_k
+// and, with w = Omega^T g~ (w_{3i+c} = 1/2 (g~ x m_i)_c, Omega = [1/2 [m_1]x, 1/2 [m_2]x, 1/2 [m_3]x]),
+//   grad = Jphi^T g~,   Hess = Jphi^T H~ Jphi + sum_r w_r d2F_r/dp2.
+// The frames' first and second derivatives come from Dual<P> over each side's local DOFs (P small:
+// a rod edge has 7). Requirement: each frame is orthonormal as a function (unit(), cross products,
+// rotations), which every rod, shell, solid and edge frame here is by construction.
+#include <anydim/elastic/dual.hpp>
+#include <anydim/elastic/rod_frames.hpp>
+
+#include <array>
+#include <cmath>
+#include <Eigen/Core>
+
+namespace anydim {
+
+/// Three directors {m1, m2, m3} (connect/frame.hpp names the same type Frame<T>).
+template <class T>
+using DirectorFrame = std::array<Vec3T<T>, 3>;
+
+namespace detail {
+
+/// The frame f perturbed by the rotation vector phi = (variables offset .. offset + 2) of Dual<N>,
+/// evaluated at phi = 0 to second order: m_i + phi x m_i + 1/2 phi x (phi x m_i).
+template <int N>
+DirectorFrame<Dual<N>> perturbed_frame(const DirectorFrame<double>& f, int offset) {
+  using D = Dual<N>;
+  const Vec3T<D> phi(D::variable(0.0, offset), D::variable(0.0, offset + 1), D::variable(0.0, offset + 2));
+  DirectorFrame<Dual<N>> out;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Vec3T<D> m = f[i].template cast<D>();
+    const Vec3T<D> a = phi.cross(m);
+    out[i] = m + a + Vec3T<D>(phi.cross(a)) * D(0.5);
+  }
+  return out;
+}
+
+template <int P>
+DirectorFrame<double> frame_values(const DirectorFrame<Dual<P>>& f) {
+  DirectorFrame<double> v;
+  for (std::size_t i = 0; i < 3; ++i)
+    for (int c = 0; c < 3; ++c)
+      v[i][c] = f[i][c].value();
+  return v;
+}
+
+/// Angular-velocity Jacobian Jphi (3 x P): column p = 1/2 sum_i m_i x dm_i/dp.
+template <int P>
+Eigen::Matrix<double, 3, P> rotation_jacobian(const DirectorFrame<Dual<P>>& f,
+                                              const DirectorFrame<double>& m) {
+  Eigen::Matrix<double, 3, P> J = Eigen::Matrix<double, 3, P>::Zero();
+  for (std::size_t i = 0; i < 3; ++i) {
+    Eigen::Matrix<double, 3, P> Ji;
+    for (int c = 0; c < 3; ++c)
+      for (int p = 0; p < P; ++p)
+        Ji(c, p) = f[i][c].d(p);
+    // m x v = [m]x v
+    J.row(0) += 0.5 * (m[i][1] * Ji.row(2) - m[i][2] * Ji.row(1));
+    J.row(1) += 0.5 * (m[i][2] * Ji.row(0) - m[i][0] * Ji.row(2));
+    J.row(2) += 0.5 * (m[i][0] * Ji.row(1) - m[i][1] * Ji.row(0));
+  }
+  return J;
+}
+
+/// sum_r w_r d2F_r/dp2 with w = Omega^T g (g the 3 rotation-gradient entries of this side), packed
+/// (upper triangle, Dual<P>'s order).
+template <int P>
+std::array<double, Dual<P>::packed> curvature_term(const DirectorFrame<Dual<P>>& f,
+                                                   const DirectorFrame<double>& m, const Vec3& g) {
+  std::array<double, Dual<P>::packed> acc{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Vec3 w = 0.5 * g.cross(m[i]);
+    for (int c = 0; c < 3; ++c) {
+      if (w[c] == 0.0) continue;
+      const auto& h = f[i][c].hessian_packed();
+      for (int k = 0; k < Dual<P>::packed; ++k)
+        acc[static_cast<std::size_t>(k)] += w[c] * h[static_cast<std::size_t>(k)];
+    }
+  }
+  return acc;
+}
+
+} // namespace detail
+
+/// How a side's P local DOFs enter the N stencil DOFs: an index array (local DOF p is stencil DOF
+/// idx[p]; injective) or a dense P x N matrix L (local = L * stencil, e.g. an edge vector
+/// x_b - x_a as the local DOFs of a frame that depends on positions only through it).
+template <int P>
+void scatter_columns(const Eigen::Matrix<double, 3, P>& Jl, const std::array<int, P>& idx, int row0,
+                     auto& J) {
+  for (int p = 0; p < P; ++p)
+    J.template block<3, 1>(row0, idx[static_cast<std::size_t>(p)]) += Jl.col(p);
+}
+template <int P, int N>
+void scatter_columns(const Eigen::Matrix<double, 3, P>& Jl, const Eigen::Matrix<double, P, N>& L, int row0,
+                     Eigen::Matrix<double, 6, N>& J) {
+  J.template middleRows<3>(row0).noalias() += Jl * L;
+}
+template <int P, int N>
+void scatter_packed(const std::array<double, Dual<P>::packed>& acc, const std::array<int, P>& idx,
+                    Eigen::Matrix<double, N, N>& hess) {
+  int k = 0;
+  for (int p = 0; p < P; ++p)
+    for (int q = p; q < P; ++q, ++k) {
+      const double v = acc[static_cast<std::size_t>(k)];
+      const int a = idx[static_cast<std::size_t>(p)], b = idx[static_cast<std::size_t>(q)];
+      hess(a, b) += v;
+      if (p != q) hess(b, a) += v;
+    }
+}
+template <int P, int N>
+void scatter_packed(const std::array<double, Dual<P>::packed>& acc, const Eigen::Matrix<double, P, N>& L,
+                    Eigen::Matrix<double, N, N>& hess) {
+  Eigen::Matrix<double, P, P> C;
+  int k = 0;
+  for (int p = 0; p < P; ++p)
+    for (int q = p; q < P; ++q, ++k)
+      C(p, q) = C(q, p) = acc[static_cast<std::size_t>(k)];
+  hess.noalias() += L.transpose() * (C * L);
+}
+
+/// Jphi (6 x N): the angular-velocity Jacobians of both frames (Dual<PA>, Dual<PB> functions of the
+/// sides' local DOFs) scattered to the stencil (ia, ib: stencil index of each local DOF). A function
+/// C(F_A, F_B) evaluated on perturbed_frame<6> frames has the stencil Jacobian dC/dphi * Jphi.
+template <int N, int PA, int PB, class MapA, class MapB>
+Eigen::Matrix<double, 6, N> pair_rotation_jacobian(const DirectorFrame<Dual<PA>>& fa,
+                                                   const DirectorFrame<Dual<PB>>& fb, const MapA& ia,
+                                                   const MapB& ib) {
+  Eigen::Matrix<double, 6, N> J = Eigen::Matrix<double, 6, N>::Zero();
+  scatter_columns<PA>(detail::rotation_jacobian<PA>(fa, detail::frame_values(fa)), ia, 0, J);
+  scatter_columns<PB>(detail::rotation_jacobian<PB>(fb, detail::frame_values(fb)), ib, 3, J);
+  return J;
+}
+
+/// Value, gradient and (optionally) Hessian of energy(F_A, F_B) over an N-DOF stencil, given the
+/// two frames as Dual<PA> / Dual<PB> functions of their sides' local DOFs and the stencil index of
+/// each local DOF (ia, ib: index arrays or linear maps, see scatter_columns; the sides may share
+/// stencil DOFs). `energy` is a
+/// generic callable (T = double and Dual<6>). grad and hess are overwritten.
+template <int N, int PA, int PB, class MapA, class MapB, class Energy>
+void frame_pair_derivatives(const DirectorFrame<Dual<PA>>& fa, const DirectorFrame<Dual<PB>>& fb,
+                            const MapA& ia, const MapB& ib, const Energy& energy, bool hessian, double& value,
+                            Eigen::Matrix<double, N, 1>& grad, Eigen::Matrix<double, N, N>& hess) {
+  using D6 = Dual<6>;
+  const DirectorFrame<double> ma = detail::frame_values(fa), mb = detail::frame_values(fb);
+  const D6 E = energy(detail::perturbed_frame<6>(ma, 0), detail::perturbed_frame<6>(mb, 3));
+  value = E.value();
+  const Eigen::Matrix<double, 6, 1> g = E.gradient();
+  const Eigen::Matrix<double, 6, N> J = pair_rotation_jacobian<N, PA, PB>(fa, fb, ia, ib);
+  grad.noalias() = J.transpose() * g;
+  if (!hessian) return;
+  const Eigen::Matrix<double, 6, N> HJ = E.hessian() * J;
+  hess.noalias() = J.transpose() * HJ;
+  scatter_packed<PA, N>(detail::curvature_term<PA>(fa, ma, g.template head<3>()), ia, hess);
+  scatter_packed<PB, N>(detail::curvature_term<PB>(fb, mb, g.template tail<3>()), ib, hess);
+}
+
+} // namespace anydim
