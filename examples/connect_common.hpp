@@ -1,10 +1,11 @@
 #pragma once
-// Shared pieces of the connect_* scenes (thesis ch. 6): materials, vertex lookup, VTU frame output
-// for ParaView, and a stepping loop with per-frame timing.
+// Shared pieces of the connect_* scenes (thesis ch. 6): materials (connect_materials.hpp), vertex lookup, VTU
+// frame output for ParaView, and a stepping loop with per-frame timing.
 #include <anydim/connect.hpp>
 #include <anydim/integrate.hpp>
 #include <anydim/mesh.hpp>
 
+#include "connect_materials.hpp"
 #include "harness.hpp"
 
 #include <chrono>
@@ -14,21 +15,6 @@
 #include <vector>
 
 namespace anydim::scenes {
-
-inline Material material(const char* name, double young, double density, double thickness = 1e-2,
-                         double radius = 5e-3, double poisson = 0.3) {
-  Material m;
-  m.name = name;
-  m.young = young;
-  m.density = density;
-  m.thickness = thickness;
-  m.rod_radii = {radius, radius};
-  m.poisson = poisson;
-  return m;
-}
-inline GenerateOptions gen(const Material& m) {
-  return {m, true};
-}
 
 /// The vertex at x (within 1e-9), or -1.
 inline int vertex_at(const SimplicialComplex& c, const Vec3& x, double tol = 1e-9) {
