@@ -32,8 +32,16 @@ void tag_rod_along(SimplicialComplex& c, const std::vector<Vec3>& p, const Mater
 }
 
 Fig22 make_fig22() {
+  // The rotation reaches the box only if the chain tet -> rod-solid joint -> rod -> rod-solid joint ->
+  // box can carry the torque that rolls the box over its bottom edge, m g (width / 2) ~ 8 kg x 9.81 x
+  // 0.25 ~ 20 N m. A rod of E = 1e8 Pa and radius 6 mm (GJ / l ~ 0.4 J/rad^2 per DER joint) with
+  // 5 J/rad^2 joints wound up by 7.5 rad in 2.4 s still delivered only ~2.5 N m: the box never
+  // moved. The driveshaft rod (steel-like, E = 2e11 Pa, radius 1 cm: GJ / l ~ 6e3 J/rad^2) and its
+  // two rod-solid joints (drive_stiffness) now transmit the scripted rotation with a lag of a few
+  // degrees; the other rods keep the soft material.
   const Material solid = material("solid", 2e5, 50), shell = material("shell", 1e6, 200, 1e-2),
-                 rod = material("rod", 1e8, 1000, 1e-2, 6e-3);
+                 rod = material("rod", 1e8, 1000, 1e-2, 6e-3),
+                 drive = material("drive", 2e11, 1000, 1e-2, 1e-2);
   Fig22 f;
   SimplicialComplex& m = f.mesh;
   m = make_box_solid(Vec3(0, 0, 0), Vec3(1, 0.5, 0.5), {4, 2, 2}, BoxSplit::six, gen(solid));
@@ -76,7 +84,7 @@ Fig22 make_fig22() {
   }
   // rod-solid P at both ends: a rod from the right face's centre to the scripted tet
   f.axis_point = Vec3(1.4, 0.25, 0.25);
-  merge_into(m, make_polyline_rod({{1.0, 0.25, 0.25}, {1.2, 0.25, 0.25}, f.axis_point}, false, gen(rod)),
+  merge_into(m, make_polyline_rod({{1.0, 0.25, 0.25}, {1.2, 0.25, 0.25}, f.axis_point}, false, gen(drive)),
              1e-9);
   {
     SimplicialComplex tet;
@@ -118,9 +126,12 @@ int main(int argc, char** argv) {
       const int n = classified.count(t, pair);
       if (n > 0) res.set(std::string("count_") + pair + "_" + connection_type_name(t), n);
     }
-  const int frames = args.quick ? 60 : 240;
+  const int frames = args.quick ? 100 : 400;
+  const int drive_box = vertex_at(mesh, Vec3(1.0, 0.25, 0.25)), drive_tet = vertex_at(mesh, scene.axis_point);
+  const double drive_stiffness = 2e3;               // J/rad^2: the shaft's own GJ / l order
   const double dt = 0.01, omega = std::numbers::pi; // half a turn per second
-  bench::Table table({"energies", "stencils", "box roll [deg]", "tet turn [deg]", "ms/frame"});
+  bench::Table table({"energies", "stencils", "box roll [deg]", "tet turn [deg]", "roll / turn", "ms/frame"});
+  std::vector<std::vector<double>> series(2);
   for (int on = 1; on >= 0; --on) {
     ConnectionList list = classified;
     for (auto& c : list.connections) {
@@ -129,6 +140,11 @@ int main(int argc, char** argv) {
         c.settings.twist_stiffness = c.settings.bending_stiffness = 5.0;
       c.settings.curve_stiffness = 50.0;
     }
+    // the two point joints of the driveshaft (at the box's right face centre and at the tet)
+    for (auto& c : list.connections)
+      if (c.type == ConnectionType::point && list.pair_name(c) == "rod-solid" &&
+          (c.vertices.front() == drive_box || c.vertices.front() == drive_tet))
+        c.settings.twist_stiffness = c.settings.bending_stiffness = drive_stiffness;
     auto cm = build_connected_model(mesh, list);
     IntegratorOptions o;
     o.dt = dt;
@@ -157,15 +173,27 @@ int main(int argc, char** argv) {
       const double r = roll();
       unwrapped += wrap_angle(r - last);
       last = r;
+      if (f % 25 == 0) series[static_cast<std::size_t>(on)].push_back(unwrapped);
       out.write(mesh, sim.dofs(), f);
     }
     const double ms = 1e3 * seconds_since(t0) / frames;
     table.row({on ? "on" : "off", std::to_string(cm.connection_stencils()),
                bench::fmt(unwrapped * 180 / std::numbers::pi),
-               bench::fmt(omega * frames * dt * 180 / std::numbers::pi), bench::fmt(ms, "%.2f")});
+               bench::fmt(omega * frames * dt * 180 / std::numbers::pi),
+               bench::fmt(unwrapped / (omega * frames * dt), "%.3f"), bench::fmt(ms, "%.2f")});
     res.set(std::string(on ? "on" : "off") + "_box_roll_deg", unwrapped * 180 / std::numbers::pi);
     res.set(std::string(on ? "on" : "off") + "_ms_per_frame", ms);
   }
+  bench::Table st(
+      {"t [s]", "scripted tet angle [deg]", "box roll, energies on [deg]", "box roll, off [deg]"});
+  for (std::size_t k = 0; k < series[1].size(); ++k) {
+    const double t = 25.0 * static_cast<double>(k + 1) * dt;
+    st.row({bench::fmt(t, "%.2f"), bench::fmt(omega * t * 180 / std::numbers::pi, "%.1f"),
+            bench::fmt(series[1][k] * 180 / std::numbers::pi, "%.1f"),
+            bench::fmt(series[0][k] * 180 / std::numbers::pi, "%.1f")});
+  }
+  std::printf("Transmitted rotation: the main box's roll about x against the scripted tet's angle\n");
+  st.print();
   table.print();
   res.write();
   return 0;
