@@ -97,56 +97,39 @@ TEST_CASE_TEMPLATE("a fluid at rest under gravity stays at rest: pressure balanc
   const auto lat = anydim::test::box_lattice<D>(D == 2 ? 32 : 16);
   const auto ls = NodeLevelSet<D>::sample(lat, sphere_solid<D>());
   const CutCellGeometry<D> g(ls);
-  CutCellProjection<D> P(g, ExteriorBoundary<D>::closed_box());
-  FaceField<D> u(lat);
-  CellField<D> p(lat);
-  const double rho = 1.3, dt = 0.05;
-  Vec<D> gravity = Vec<D>::Zero();
-  gravity[D - 1] = -9.81;
-  for (int step = 0; step < 3; ++step) {
-    add_gravity(u, gravity, dt);
-    const auto rep = P.project(u, p, dt, rho);
-    CHECK(rep.solve.converged);
+  // Both V-cycle precisions. With the float V-cycle alone CG stagnated on this scene at 4.6e-10
+  // (3D) and 1.2e-7 (2D) relative residual within 300 iterations; MultigridPCG then continues
+  // from its iterate with the double hierarchy, so the solve converges and the physics is the same.
+  for (const MultigridPrecision precision : {MultigridPrecision::working, MultigridPrecision::single}) {
+    CAPTURE(static_cast<int>(precision));
+    CutCellProjectionOptions po;
+    po.solver.precision = precision;
+    CutCellProjection<D> P(g, ExteriorBoundary<D>::closed_box(), {}, po);
+    FaceField<D> u(lat);
+    CellField<D> p(lat);
+    const double rho = 1.3, dt = 0.05;
+    Vec<D> gravity = Vec<D>::Zero();
+    gravity[D - 1] = -9.81;
+    for (int step = 0; step < 3; ++step) {
+      add_gravity(u, gravity, dt);
+      const auto rep = P.project(u, p, dt, rho);
+      CHECK(rep.solve.converged);
+      CHECK(rep.solve.relative_residual <= po.solver.tolerance);
+    }
+    // The exact discrete solution is q linear in height (u = g dt is a discrete gradient on every
+    // open face, including cut faces), so u returns to 0 up to the solve tolerance (1e-10 relative
+    // to |F| ~ |g| dt): bound 1e-7 |g| dt with margin for the conditioning.
+    CHECK(u.max_abs() < 1e-7 * 9.81 * dt);
+    // Hydrostatic pressure: dp/dy = rho g between full cells.
+    double worst = 0.0;
+    p[0].for_each([&](const IVec<D>& i) {
+      IVec<D> j = i;
+      ++j[D - 1];
+      if (j[D - 1] >= lat.cells(D - 1) || g.cell_fraction(i) < 1.0 || g.cell_fraction(j) < 1.0) return;
+      worst = std::max(worst, std::abs((p[0](j) - p[0](i)) / lat.h() - rho * gravity[D - 1]));
+    });
+    CHECK(worst < 1e-6 * rho * 9.81);
   }
-  // The exact discrete solution is q linear in height (u = g dt is a discrete gradient on every
-  // open face, including cut faces), so u returns to 0 up to the solve tolerance (1e-10 relative to
-  // |F| ~ |g| dt): bound 1e-7 |g| dt with margin for the conditioning.
-  CHECK(u.max_abs() < 1e-7 * 9.81 * dt);
-  // Hydrostatic pressure: dp/dy = rho g between full cells.
-  double worst = 0.0;
-  p[0].for_each([&](const IVec<D>& i) {
-    IVec<D> j = i;
-    ++j[D - 1];
-    if (j[D - 1] >= lat.cells(D - 1) || g.cell_fraction(i) < 1.0 || g.cell_fraction(j) < 1.0) return;
-    worst = std::max(worst, std::abs((p[0](j) - p[0](i)) / lat.h() - rho * gravity[D - 1]));
-  });
-  CHECK(worst < 1e-6 * rho * 9.81);
-}
-
-TEST_CASE_TEMPLATE("mixed-precision pressure solves reach 1e-10 through the working-precision fallback", T,
-                   Dim<2>, Dim<3>) {
-  constexpr int D = T::value;
-  // The hydrostatic scene above: with the float V-cycle alone, CG stagnated at 4.6e-10 (3D) and
-  // 1.2e-7 (2D) relative residual within 300 iterations. MultigridPCG then continues from its
-  // iterate with the double hierarchy, so the solve converges and the physics is unchanged.
-  const auto lat = anydim::test::box_lattice<D>(D == 2 ? 32 : 16);
-  const auto ls = NodeLevelSet<D>::sample(lat, sphere_solid<D>());
-  const CutCellGeometry<D> g(ls);
-  CutCellProjectionOptions po;
-  po.solver.precision = MultigridPrecision::single;
-  CutCellProjection<D> P(g, ExteriorBoundary<D>::closed_box(), {}, po);
-  FaceField<D> u(lat);
-  CellField<D> p(lat);
-  const double rho = 1.3, dt = 0.05;
-  Vec<D> gravity = Vec<D>::Zero();
-  gravity[D - 1] = -9.81;
-  for (int step = 0; step < 3; ++step) {
-    add_gravity(u, gravity, dt);
-    const auto rep = P.project(u, p, dt, rho);
-    CHECK(rep.solve.converged);
-    CHECK(rep.solve.relative_residual <= po.solver.tolerance);
-  }
-  CHECK(u.max_abs() < 1e-7 * 9.81 * dt); // as above
 }
 
 TEST_CASE_TEMPLATE("a uniform inflow through an empty wind tunnel stays uniform", T, Dim<2>, Dim<3>) {
