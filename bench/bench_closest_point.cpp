@@ -11,6 +11,7 @@
 #include <anydim/mesh/generate.hpp>
 
 #include "harness.hpp"
+#include "plume_sphere.hpp"
 
 #include <chrono>
 #include <random>
@@ -18,17 +19,6 @@
 using namespace anydim;
 
 namespace {
-
-SolidBoundary<3> sphere_surface() {
-  const SimplicialComplex m = make_sphere_shell(0.18, 4);
-  std::vector<Vec3> x;
-  std::vector<SolidBoundary<3>::Simplex> t;
-  for (const auto& p : m.positions())
-    x.push_back(p + Vec3(0.5, 0.5, 0.55));
-  for (const auto& f : m.simplices<2>())
-    t.push_back({f[0], f[1], f[2]});
-  return SolidBoundary<3>(std::move(x), std::move(t));
-}
 
 std::vector<Vec3> shell_points(double h, int count, unsigned seed) {
   std::mt19937 rng(seed);
@@ -47,7 +37,7 @@ std::vector<Vec3> shell_points(double h, int count, unsigned seed) {
 int main(int argc, char** argv) {
   bench::Args args(argc, argv, "bench_closest_point");
   bench::Results res(args);
-  const SolidBoundary<3> b = sphere_surface();
+  const SolidBoundary<3> b = bench::plume_sphere_surface();
   std::printf("closest points on a %zu-triangle icosphere, d0 = h, queries in the ramp zone\n",
               b.simplex_count());
   bench::Table t({"n", "backend", "build s", "list entries", "mean listed", "us / query", "x buckets k=1",

@@ -18,6 +18,7 @@
 #include <anydim/mesh/generate.hpp>
 
 #include "harness.hpp"
+#include "plume_sphere.hpp"
 
 #include <cstdlib>
 
@@ -86,18 +87,6 @@ std::vector<Outcome> run_interleaved(int n, int warmup, int steps, B&... builder
   return o;
 }
 
-/// The sphere's original surface for the exact boundary: an icosphere (4 subdivisions, 5120 triangles).
-SolidBoundary<3> sphere_surface() {
-  const SimplicialComplex m = make_sphere_shell(0.18, 4);
-  std::vector<Vec3> x;
-  std::vector<SolidBoundary<3>::Simplex> t;
-  for (const auto& p : m.positions())
-    x.push_back(p + Vec3(0.5, 0.5, 0.55));
-  for (const auto& f : m.simplices<2>())
-    t.push_back({f[0], f[1], f[2]});
-  return SolidBoundary<3>(std::move(x), std::move(t));
-}
-
 double per_step(const Outcome& o, const std::string& stage) {
   return o.timer.has(stage) ? o.timer.at(stage).seconds / o.steps : 0.0;
 }
@@ -118,7 +107,7 @@ int main(int argc, char** argv) {
   const Lattice<3> lat({n, n, n}, 1.0 / n);
   DirectInterpolation direct;
   CurlFlowInterpolation<3, 2> curl(lat, config(n).walls);
-  SolidCurlFlowInterpolation<3, 2> exact(lat, config(n).walls, sphere_surface());
+  SolidCurlFlowInterpolation<3, 2> exact(lat, config(n).walls, bench::plume_sphere_surface());
   const auto out = run_interleaved(n, warmup, steps, direct, curl, exact);
   const std::vector<std::string> names = {"direct", "Curl-Flow (walls)", "Curl-Flow (exact sphere)"};
   const std::vector<std::string> keys = {"direct", "curlflow", "curlflow_exact"};
