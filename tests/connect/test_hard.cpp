@@ -72,21 +72,30 @@ TEST_CASE("hard constraints: exact Jacobians, zero at rest, the Lagrangian's gra
   }
 }
 
-TEST_CASE("a hard rod-shell joint holds exactly; soft joints converge to it as O(1/k)") {
-  // a held horizontal plate and a 3-edge rod standing on its centre vertex, loaded at the tip by a
-  // sideways force and a torque about its axis
+namespace {
+/// A held 1 x 1 plate (2 x 2 faces, centred at the origin) with a 3-edge rod of material `rod`
+/// standing on its centre vertex (vertex 4), length 0.3.
+SimplicialComplex rod_on_plate(const Material& rod) {
   Material sm;
   sm.young = 1e6;
   sm.thickness = 1e-2;
+  SimplicialComplex mesh = make_rectangle_shell(1, 1, 2, 2, {sm, true});
+  transform_vertices(mesh, [](const Vec3& x) { return Vec3(x.x() - 0.5, x.y() - 0.5, 0.0); });
+  merge_into(mesh,
+             make_polyline_rod({Vec3::Zero(), Vec3(0, 0, 0.1), Vec3(0, 0, 0.2), Vec3(0, 0, 0.3)}, false,
+                               {rod, true}),
+             1e-9);
+  return mesh;
+}
+} // namespace
+
+TEST_CASE("a hard rod-shell joint holds exactly; soft joints converge to it as O(1/k)") {
+  // a held horizontal plate and a 3-edge rod standing on its centre vertex, loaded at the tip by a
+  // sideways force and a torque about its axis
   Material rm;
   rm.young = 1e8;
   rm.rod_radii = {5e-3, 5e-3};
-  SimplicialComplex mesh = make_rectangle_shell(1, 1, 2, 2, {sm, true});
-  transform_vertices(mesh, [](const Vec3& x) { return Vec3(x.x() - 0.5, x.y() - 0.5, 0.0); });
-  merge_into(
-      mesh,
-      make_polyline_rod({Vec3::Zero(), Vec3(0, 0, 0.1), Vec3(0, 0, 0.2), Vec3(0, 0, 0.3)}, false, {rm, true}),
-      1e-9);
+  const SimplicialComplex mesh = rod_on_plate(rm);
   const int tip = mesh.vertex_count() - 1;
   auto setup = [&](bool hard, double k) {
     ConnectionList list = classify_connections(mesh);
@@ -144,19 +153,11 @@ TEST_CASE("a hard rod-shell joint in time stepping: |C| at solver tolerance over
   // the held plate of the previous case with a 3-edge rod standing on its centre, gravity sideways
   // (the rod swings like a cantilever whose clamp is the hard joint, eq. 5.1). ImplicitEuler with
   // the joint's HardConstraintSet (KKT Newton); the same scene without it is a ball joint.
-  Material sm;
-  sm.young = 1e6;
-  sm.thickness = 1e-2;
   Material rm;
   rm.young = 1e7;
   rm.density = 1000;
   rm.rod_radii = {5e-3, 5e-3};
-  SimplicialComplex mesh = make_rectangle_shell(1, 1, 2, 2, {sm, true});
-  transform_vertices(mesh, [](const Vec3& x) { return Vec3(x.x() - 0.5, x.y() - 0.5, 0.0); });
-  merge_into(
-      mesh,
-      make_polyline_rod({Vec3::Zero(), Vec3(0, 0, 0.1), Vec3(0, 0, 0.2), Vec3(0, 0, 0.3)}, false, {rm, true}),
-      1e-9);
+  const SimplicialComplex mesh = rod_on_plate(rm);
   const int tip = mesh.vertex_count() - 1, base = 4; // the plate's centre vertex (3 x 3 grid)
   REQUIRE(mesh.position(base).norm() < 1e-12);
   ConnectionList list = classify_connections(mesh);

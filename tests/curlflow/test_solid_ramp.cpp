@@ -176,13 +176,7 @@ TEST_CASE_TEMPLATE("solid ramp: analytic Jacobian agrees with central difference
     ++tested;
     corner_regions += std::popcount(c0.face) < D;
     const auto J = f.jacobian(x);
-    Eigen::Matrix<double, D, D> Jfd;
-    for (int a = 0; a < D; ++a) {
-      Vec<D> y0 = x, y1 = x;
-      y0[a] -= step;
-      y1[a] += step;
-      Jfd.col(a) = (f.velocity(y1) - f.velocity(y0)) / (2 * step);
-    }
+    const Eigen::Matrix<double, D, D> Jfd = central_jacobian<D>(f, x, step);
     worst = std::max(worst, (J - Jfd).cwiseAbs().maxCoeff());
     jmax = std::max(jmax, J.cwiseAbs().maxCoeff());
   }

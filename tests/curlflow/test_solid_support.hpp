@@ -230,6 +230,19 @@ struct CutCellFlow {
   PotentialReport report;
 };
 
+/// Central-difference Jacobian of a velocity field at x (step h: truncation error O(h^2)).
+template <int D, class F>
+Eigen::Matrix<double, D, D> central_jacobian(const F& f, const Vec<D>& x, double h) {
+  Eigen::Matrix<double, D, D> J;
+  for (int a = 0; a < D; ++a) {
+    Vec<D> y0 = x, y1 = x;
+    y0[a] -= h;
+    y1[a] += h;
+    J.col(a) = (f.velocity(y1) - f.velocity(y0)) / (2 * h);
+  }
+  return J;
+}
+
 template <int D, int Ghost = 1>
 CutCellFlow<D> cut_cell_flow(const Lattice<D>& lat, const Vec<D>& c, double r, unsigned seed) {
   CutCellFlow<D> f{lat, NodeLevelSet<D>::sample(lat, Sphere<D>(c, r)), nullptr, FaceField<D>(lat), {}, {}};
