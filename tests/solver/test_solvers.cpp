@@ -194,6 +194,39 @@ TEST_CASE("non-finite input is an input_error naming the entry") {
   CHECK_THROWS_AS(MultigridPCG<2>{Pn}, input_error);
 }
 
+#if defined(ANYDIM_HAS_SUITESPARSE)
+TEST_CASE("CHOLMOD's OpenMP regions run serial inside SerialOpenMPScope, and the ICVs come back") {
+  // Debian's CHOLMOD links libgomp, so the scope must find it: otherwise every factorisation forks
+  // CHOLMOD's 4-thread regions (serial_openmp.hpp: 68 vs 31 ms per factorisation on 2 cores).
+  const Eigen::SparseMatrix<double> A = [] {
+    Eigen::SparseMatrix<double> m(300, 300);
+    for (int i = 0; i < 300; ++i) {
+      m.insert(i, i) = 4.0;
+      if (i > 0) m.insert(i, i - 1) = -1.0;
+      if (i + 1 < 300) m.insert(i, i + 1) = -1.0;
+    }
+    return m;
+  }();
+  CholmodLLT<double> llt(A); // loads nothing new: libgomp came with libcholmod
+  REQUIRE(detail::SerialOpenMPScope::available());
+  const auto before = detail::SerialOpenMPScope::calling_thread_icvs();
+  {
+    detail::SerialOpenMPScope serial;
+    CHECK(detail::SerialOpenMPScope::calling_thread_icvs() == std::pair<int, int>{1, 1});
+    {
+      detail::SerialOpenMPScope nested; // nests: restores the outer scope's values
+      CHECK(detail::SerialOpenMPScope::calling_thread_icvs() == std::pair<int, int>{1, 1});
+    }
+    CHECK(detail::SerialOpenMPScope::calling_thread_icvs() == std::pair<int, int>{1, 1});
+  }
+  CHECK(detail::SerialOpenMPScope::calling_thread_icvs() == before);
+  // the solves inside the scope are still exact: x = A^-1 b with b = A 1
+  const DenseVector<double> x = llt.solve(A * DenseVector<double>::Ones(300));
+  CHECK((x.array() - 1.0).abs().maxCoeff() < 1e-12); // cond(A) < 3: round-off level
+  CHECK(detail::SerialOpenMPScope::calling_thread_icvs() == before);
+}
+#endif
+
 TEST_CASE("indefinite matrices are solver_errors") {
   // A = tridiag(-1, 2, -1) - I: symmetric, indefinite (the eigenvalues of tridiag(-1, 2, -1)
   // with n = 20 lie in (0.022, 3.98), so those of A in (-0.98, 2.98)).

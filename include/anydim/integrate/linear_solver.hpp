@@ -10,7 +10,11 @@
 // matrix with the last successful factorisation as preconditioner. When the matrix changed little
 // since that factorisation, a few preconditioned iterations (one triangular solve pair each) replace
 // a numeric factorisation.
+//
+// CHOLMOD runs inside detail::SerialOpenMPScope: its per-supernode OpenMP regions are serial (see
+// solver/detail/serial_openmp.hpp; 68 -> 31 ms per factorisation of the umbrella-sized shell on 2 cores).
 #include <anydim/core/errors.hpp>
+#include <anydim/solver/detail/serial_openmp.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -77,11 +81,14 @@ public:
       cholmod_->cholmod().nmethods = 2;
       cholmod_->cholmod().method[0].ordering = CHOLMOD_AMD;
       cholmod_->cholmod().method[1].ordering = CHOLMOD_METIS;
-      cholmod_->analyzePattern(lower);
-      if (cholmod_->info() != Eigen::Success) { // e.g. CHOLMOD built without METIS: its default
-        cholmod_ = std::make_unique<Cholmod>();
-        cholmod_->cholmod().print = 0;
+      {
+        detail::SerialOpenMPScope serial;
         cholmod_->analyzePattern(lower);
+        if (cholmod_->info() != Eigen::Success) { // e.g. CHOLMOD built without METIS: its default
+          cholmod_ = std::make_unique<Cholmod>();
+          cholmod_->cholmod().print = 0;
+          cholmod_->analyzePattern(lower);
+        }
       }
 #endif
       break;
@@ -106,7 +113,10 @@ public:
     switch (kind_) {
     case LinearSolverKind::cholmod:
 #if defined(ANYDIM_HAS_SUITESPARSE)
+    {
+      detail::SerialOpenMPScope serial;
       cholmod_->factorize(lower);
+    }
       factor_valid_ = cholmod_->info() == Eigen::Success;
       return factor_valid_;
 #else
@@ -133,7 +143,10 @@ public:
     switch (kind_) {
     case LinearSolverKind::cholmod:
 #if defined(ANYDIM_HAS_SUITESPARSE)
+    {
+      detail::SerialOpenMPScope serial;
       x = cholmod_->solve(b);
+    }
       iterations_ = 1;
       return cholmod_->info() == Eigen::Success && x.allFinite();
 #else
@@ -191,7 +204,10 @@ private:
     switch (kind_) {
     case LinearSolverKind::cholmod:
 #if defined(ANYDIM_HAS_SUITESPARSE)
+    {
+      detail::SerialOpenMPScope serial;
       z = cholmod_->solve(r);
+    }
       return cholmod_->info() == Eigen::Success && z.allFinite();
 #else
       return false;

@@ -10,6 +10,7 @@
 // input_error for a non-square / non-symmetric / non-finite matrix; solve() throws input_error for
 // a right-hand side of the wrong size or with a non-finite entry.
 #include <anydim/core/errors.hpp>
+#include <anydim/solver/detail/serial_openmp.hpp>
 #include <anydim/solver/solver_concepts.hpp>
 
 #include <cmath>
@@ -117,7 +118,10 @@ public:
     A_ = A.template cast<double>();
     llt_ = std::make_unique<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower>>();
     llt_->cholmod().print = 0; // we report the failure ourselves
-    llt_->compute(A_);
+    {
+      detail::SerialOpenMPScope serial; // CHOLMOD's per-supernode OpenMP regions (serial_openmp.hpp)
+      llt_->compute(A_);
+    }
     if (llt_->info() != Eigen::Success)
       raise<solver_error>("CholmodLLT: matrix is not positive definite (", A.rows(), " rows, CHOLMOD status ",
                           llt_->cholmod().status, ")");
@@ -127,7 +131,11 @@ public:
     if (!llt_) raise<input_error>("CholmodLLT: solve() before compute()");
     detail::check_rhs(b, A_.rows(), "CholmodLLT");
     const Eigen::VectorXd bd = b.template cast<double>();
-    const Eigen::VectorXd xd = llt_->solve(bd);
+    Eigen::VectorXd xd;
+    {
+      detail::SerialOpenMPScope serial;
+      xd = llt_->solve(bd);
+    }
     if (llt_->info() != Eigen::Success) raise<solver_error>("CholmodLLT: solve failed");
     report_ = SolveReport{};
     report_.relative_residual = detail::relative_residual<double>(A_, xd, bd);
