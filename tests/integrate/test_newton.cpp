@@ -313,6 +313,25 @@ TEST_CASE("solve_preconditioned: CG with the factor of a nearby matrix solves th
     const Eigen::VectorXd res = b - A1.selfadjointView<Eigen::Lower>() * x;
     CHECK(res.norm() <= 1e-10 * b.norm()); // the requested relative residual
     CHECK(s.iterations() < 40);            // far fewer than unpreconditioned CG (~n) on this matrix
+    const int its = s.iterations();
+    // early exit leaves a solve that is on course alone: same iterations, same answer
+    Eigen::VectorXd xe;
+    REQUIRE(s.solve_preconditioned(A1, b, xe, 1e-10, 100, true));
+    CHECK(s.iterations() == its);
+    CHECK((xe - x).norm() <= 1e-14 * x.norm());
+    // ... and gives up on the third iteration of one that is not: the factor of the diagonal alone
+    // (Jacobi) needs O(n) iterations on the Laplacian, far more than the 20 allowed
+    SymmetricSolver sd(k);
+    sd.analyze(A1); // the pattern of A1, the values of D (explicit zeros off the diagonal)
+    SymmetricSolver::Matrix Dp = A1;
+    for (int c = 0; c < n; ++c)
+      for (SymmetricSolver::Matrix::InnerIterator it(Dp, c); it; ++it)
+        if (it.row() != it.col()) it.valueRef() = 0.0;
+    REQUIRE(sd.factorize(Dp));
+    CHECK_FALSE(sd.solve_preconditioned(A1, b, x, 1e-10, 20));
+    CHECK(sd.iterations() == 20);
+    CHECK_FALSE(sd.solve_preconditioned(A1, b, x, 1e-10, 20, true));
+    CHECK(sd.iterations() == 3);
   }
 }
 

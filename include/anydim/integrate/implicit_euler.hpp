@@ -88,6 +88,10 @@ struct IntegratorOptions {
   bool reuse_factorization = false;
   double reuse_tolerance = 1e-1;
   int reuse_max_iterations = 10;
+  // Give a reused-factor solve up as soon as its mean residual reduction per iteration (from the
+  // third on) cannot reach reuse_tolerance within reuse_max_iterations (SymmetricSolver::
+  // solve_preconditioned): the factorisation it ends in comes earlier, without the wasted iterations.
+  bool reuse_early_exit = true;
   LinearSolverKind linear_solver = LinearSolverKind::cholmod;
   double cg_tolerance = 1e-8;
   int cg_max_iterations = 20000;
@@ -561,9 +565,9 @@ private:
       if (options_.reuse_factorization && solver_.has_factor()) {
         const double t0 = now();
         auto s = timer_.scope("reused-factor CG");
-        solved =
-            solver_.solve_preconditioned(A, -r, p, options_.reuse_tolerance, options_.reuse_max_iterations) &&
-            r.dot(p) < 0.0;
+        solved = solver_.solve_preconditioned(A, -r, p, options_.reuse_tolerance,
+                                              options_.reuse_max_iterations, options_.reuse_early_exit) &&
+                 r.dot(p) < 0.0;
         rep.linear_iterations += solver_.iterations();
         rep.linear_seconds += now() - t0;
         if (solved) ++rep.reused_solves;

@@ -168,10 +168,11 @@ public:
   /// Conjugate gradients on A x = b (A given by its lower triangle) preconditioned with the last
   /// successful factorisation (of an earlier matrix with the same pattern), from x = 0, until
   /// ||b - A x|| <= tolerance ||b|| or max_iterations. False (x unusable) when there is no factor,
-  /// A is not positive definite along a search direction, or the tolerance was not reached.
+  /// A is not positive definite along a search direction, or the tolerance was not reached (with
+  /// early_exit: or is not on course to be reached within max_iterations, see below).
   /// iterations() reports the iterations run.
   bool solve_preconditioned(const Matrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                            double tolerance, int max_iterations) {
+                            double tolerance, int max_iterations, bool early_exit = false) {
     iterations_ = 0;
     if (!has_factor()) return false;
     const double bn = b.norm();
@@ -191,6 +192,14 @@ public:
       r -= a * Ap;
       error_ = r.norm() / bn;
       if (error_ <= tolerance) return x.allFinite();
+      // early exit: from the third iteration on, when the mean reduction per iteration so far
+      // (error^(1/its), the start error being 1) would not reach the tolerance within
+      // max_iterations, give up now -- the caller factorises, and the iterations left would be
+      // wasted. On bench_elastic's umbrella-sized shell (8 frames, tolerance 1e-5) this cut the
+      // preconditioned iterations from 656 to 333 for 3 more factorisations (41 -> 44), the same
+      // 81 Newton iterations.
+      if (early_exit && k >= 2 && error_ * std::pow(error_, (max_iterations - k - 1) / (k + 1.0)) > tolerance)
+        return false;
       if (!apply_factor(r, z)) return false;
       const double rz1 = r.dot(z);
       p = z + (rz1 / rz) * p;
