@@ -51,8 +51,9 @@ struct Outcome {
 /// any), so machine noise hits all runs alike and the per-stage ratios stay meaningful on a busy
 /// machine (the stages the runs share -- sources, forces, projection, advection -- then measure
 /// ~1.0, which is the check that the comparison is fair).
-template <class... B>
-std::vector<Outcome> run_interleaved(int n, int warmup, int steps, B&... builders) {
+template <class AfterWarmup, class... B>
+std::vector<Outcome> run_interleaved(int n, int warmup, int steps, AfterWarmup&& after_warmup,
+                                     B&... builders) {
   std::vector<SmokeSolver<3>> sim;
   for (std::size_t k = 0; k < sizeof...(B); ++k)
     sim.emplace_back(config(n), Sphere<3>(Vec3(0.5, 0.5, 0.55), 0.18));
@@ -69,6 +70,7 @@ std::vector<Outcome> run_interleaved(int n, int warmup, int steps, B&... builder
   };
   for (int k = 0; k < warmup; ++k)
     step_all(false);
+  after_warmup();
   std::vector<CollisionCounters> before;
   for (auto& s : sim) {
     before.push_back(s.collisions());
@@ -108,7 +110,14 @@ int main(int argc, char** argv) {
   DirectInterpolation direct;
   CurlFlowInterpolation<3, 2> curl(lat, config(n).walls);
   SolidCurlFlowInterpolation<3, 2> exact(lat, config(n).walls, bench::plume_sphere_surface());
-  const auto out = run_interleaved(n, warmup, steps, direct, curl, exact);
+  StageTimer warm[2]; // the potential solvers' timers after the warm-up (their first step builds)
+  const auto out = run_interleaved(
+      n, warmup, steps,
+      [&] {
+        warm[0] = curl.potential().timer();
+        warm[1] = exact.base().potential().timer();
+      },
+      direct, curl, exact);
   const std::vector<std::string> names = {"direct", "Curl-Flow (walls)", "Curl-Flow (exact sphere)"};
   const std::vector<std::string> keys = {"direct", "curlflow", "curlflow_exact"};
 
@@ -158,6 +167,30 @@ int main(int argc, char** argv) {
     res.set("particles_" + keys[r], static_cast<double>(o.particles));
   }
   q.print();
+  // What "psi construction" is made of: the potential solver's own stages over the measured steps
+  // (the gauge warm-started from the previous step), and the rest of the stage (W u, the copy into
+  // ghosted storage, the finiteness scan, ghost extrapolation).
+  bench::Table ps({"run", "check s", "sweep s", "boundary fix s", "gauge s", "gauge its",
+                   "psi construction s", "rest s"});
+  const PotentialSolver<3>* solvers[] = {&curl.potential(), &exact.base().potential()};
+  for (std::size_t r = 1; r < out.size(); ++r) {
+    const StageTimer& pt = solvers[r - 1]->timer();
+    const StageTimer& w = warm[r - 1];
+    auto delta = [&](const char* st, auto field) {
+      if (!pt.has(st)) return 0.0;
+      return static_cast<double>(pt.at(st).*field) - (w.has(st) ? static_cast<double>(w.at(st).*field) : 0.0);
+    };
+    auto mean = [&](const char* st) { return delta(st, &StageTimer::Entry::seconds) / steps; };
+    const double gi = delta("gauge", &StageTimer::Entry::iterations) / steps;
+    const double sum = mean("check") + mean("sweep") + mean("boundary fix") + mean("gauge");
+    const double stage = per_step(out[r], "psi construction");
+    ps.row({names[r], bench::fmt(mean("check")), bench::fmt(mean("sweep")), bench::fmt(mean("boundary fix")),
+            bench::fmt(mean("gauge")), bench::fmt(gi, "%.1f"), bench::fmt(stage), bench::fmt(stage - sum)});
+    res.set("psi_gauge_" + keys[r] + "_s", mean("gauge"));
+    res.set("psi_gauge_iterations_" + keys[r], gi);
+    res.set("psi_rest_" + keys[r] + "_s", stage - sum);
+  }
+  ps.print();
   res.set("n", n);
   res.set("steps", steps);
   res.write();

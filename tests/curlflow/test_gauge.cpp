@@ -49,6 +49,30 @@ TEST_CASE("gauge: inflow / open walls -- tangential potential closed on closed w
   CHECK(solver.report().gauge.converged);
 }
 
+TEST_CASE("BoundaryFix: one tree / factor reused over fields matches a fresh fix, closed and mixed walls") {
+  // The stored spanning tree and least-squares factor depend on the lattice only, so the second and
+  // third fields through one BoundaryFix must equal one-off fixes (same operations: round-off equal).
+  const auto lat = box_lattice<3>(10);
+  for (const auto& bc : {ExteriorBoundary<3>::closed_box(), mixed_boundary<3>()}) {
+    BoundaryFix<double> fix(lat, bc);
+    for (unsigned seed : {41u, 42u, 43u}) {
+      const auto u = discrete_curl(random_potential<3>(lat, bc, seed));
+      auto a = sweep_potential(u, SweepOptions<3>{bc, 1e-12});
+      auto b = a;
+      const Eigen::VectorXd pa = fix.apply(a), pb = boundary_fix(b, bc);
+      CHECK((pa - pb).cwiseAbs().maxCoeff() <= 1e-13 * std::max(1.0, pb.cwiseAbs().maxCoeff()));
+      double d = 0;
+      for (int c = 0; c < 3; ++c)
+        a[c].for_each([&](const IVec<3>& i) { d = std::max(d, std::abs(a[c](i) - b[c](i))); });
+      CHECK(d <= 1e-13 * u.max_abs());
+      CHECK(max_face_difference(u, discrete_curl(a)) <= 1e-12 * u.max_abs()); // fluxes unchanged
+    }
+  }
+  PotentialField<3> other(box_lattice<3>(8));
+  CHECK_THROWS_AS((void)BoundaryFix<double>(lat, ExteriorBoundary<3>::closed_box()).apply(other),
+                  input_error);
+}
+
 TEST_CASE("gauge: warm start from the previous phi needs fewer iterations") {
   const auto lat = box_lattice<3>(16);
   const auto bc = ExteriorBoundary<3>::closed_box();

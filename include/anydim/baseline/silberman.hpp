@@ -102,7 +102,10 @@ public:
 
   explicit SilbermanReconstruction(const Lattice<D>& lat, SilbermanOptions<D> options = {})
       : lat_(lat), opt_(options), psi_(lat, options.ghost) {
-    if constexpr (D == 3) gauge_.emplace(lat, opt_.gauge);
+    if constexpr (D == 3) {
+      gauge_.emplace(lat, opt_.gauge);
+      fix_.emplace(lat, ExteriorBoundary<3>::closed_box());
+    }
   }
 
   const PotentialField<D, T>& solve(const FaceField<D, T>& u) {
@@ -120,7 +123,7 @@ public:
     if constexpr (D == 3) {
       {
         auto s = timer_.scope("boundary fix");
-        (void)boundary_fix(psi_, bc);
+        (void)fix_->apply(psi_);
       }
       auto s = timer_.scope("gauge");
       report_ = gauge_->correct(psi_, opt_.warm_start);
@@ -140,6 +143,7 @@ private:
   SilbermanOptions<D> opt_;
   PotentialField<D, T> psi_;
   std::conditional_t<D == 3, std::optional<GaugeCorrection<T>>, NoGauge> gauge_{};
+  std::conditional_t<D == 3, std::optional<BoundaryFix<T>>, NoGauge> fix_{};
   SolveReport report_{};
   StageTimer timer_;
 };

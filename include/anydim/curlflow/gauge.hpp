@@ -142,78 +142,66 @@ double max_boundary_tangential_potential(const PotentialField<3, T>& psi) {
   return m;
 }
 
-/// The boundary fix of eq. 12.6 (see the file comment): returns phi_BC on the node box (zero in the
-/// interior) and adds grad phi_BC to psi on every edge touching the boundary.
-template <class T>
-DenseVector<T> boundary_fix(PotentialField<3, T>& psi, const ExteriorBoundary<3>& bc) {
-  const Lattice<3>& lat = psi.lattice();
-  const IVec<3> ne{lat.cells(0) + 1, lat.cells(1) + 1, lat.cells(2) + 1};
-  const std::array<std::int64_t, 3> st{1, ne[0], static_cast<std::int64_t>(ne[0]) * ne[1]};
-  const std::int64_t total = st[2] * ne[2];
-  const double h = lat.h();
-  auto off = [&](const IVec<3>& i) { return i[0] + st[1] * i[1] + st[2] * i[2]; };
-  // An edge from node i along a lies in a wall iff i is at an extreme of some other axis.
-  auto boundary_edge = [&](const IVec<3>& i, int a) {
-    for (int b = 0; b < 3; ++b)
-      if (b != a && (i[b] == 0 || i[b] == ne[b] - 1)) return true;
-    return false;
-  };
-  DenseVector<T> phi = DenseVector<T>::Zero(total);
-  // Boundary nodes in BFS order from the corner (0, 0, 0); the tree edge that reached each one.
-  std::vector<std::int64_t> order;
-  std::vector<int> id(static_cast<std::size_t>(total), -1); // compact id of boundary nodes
-  order.reserve(static_cast<std::size_t>(2 * (st[2] + ne[0] * ne[2] + ne[1] * ne[2])));
-  auto index_of = [&](std::int64_t o) {
-    return IVec<3>{static_cast<int>(o % ne[0]), static_cast<int>((o / ne[0]) % ne[1]),
-                   static_cast<int>(o / st[2])};
-  };
-  const bool least_squares = !bc.all_closed();
-  id[0] = 0;
-  order.push_back(0);
-  for (std::size_t q = 0; q < order.size(); ++q) {
-    const std::int64_t o = order[q];
-    const IVec<3> i = index_of(o);
-    for (int a = 0; a < 3; ++a) {
-      for (int dir = -1; dir <= 1; dir += 2) {
-        IVec<3> j = i;
-        j[a] += dir;
-        if (j[a] < 0 || j[a] >= ne[a]) continue;
-        const IVec<3>& from = dir > 0 ? i : j; // the edge runs from `from` along +a
-        if (!boundary_edge(from, a)) continue;
-        const std::int64_t oj = off(j);
-        if (id[static_cast<std::size_t>(oj)] >= 0) continue;
-        id[static_cast<std::size_t>(oj)] = static_cast<int>(order.size());
-        order.push_back(oj);
-        // Tree edge: psi_e + (phi_to - phi_from)/h = 0 along +a.
-        const T pe = psi[a](from);
-        if (!least_squares)
-          phi[oj] = dir > 0 ? phi[o] - static_cast<T>(h) * pe : phi[o] + static_cast<T>(h) * pe;
-      }
-    }
-  }
-  if (least_squares) {
-    // min sum_e (psi_e + (phi_j - phi_i)/h)^2 over boundary edges, phi_0 = 0 (node 0 removed).
-    const Eigen::Index m = static_cast<Eigen::Index>(order.size()) - 1;
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(static_cast<std::size_t>(m) * 9);
-    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(m);
-    Eigen::VectorXd diag = Eigen::VectorXd::Zero(m);
-    for (const std::int64_t o : order) {
+/// The boundary fix of eq. 12.6 (see the file comment) for one lattice and set of walls. Everything
+/// but psi is fixed by the lattice: the spanning tree of the boundary edge graph and, with inflow or
+/// open walls, the factorisation of the least-squares normal matrix (the graph Laplacian of the
+/// boundary surface) are built once at construction; apply() is then one traversal, or one
+/// right-hand side and one solve with the stored factor. (Refactorising every step cost 0.17 s per
+/// step at 64^3 in bench_smoke_step, the traversal and sweep together 2 ms.)
+template <class T = double>
+requires Real<T>
+class BoundaryFix {
+public:
+  BoundaryFix(const Lattice<3>& lat, const ExteriorBoundary<3>& bc)
+      : lat_(lat), ne_{lat.cells(0) + 1, lat.cells(1) + 1, lat.cells(2) + 1},
+        st_{1, ne_[0], static_cast<std::int64_t>(ne_[0]) * ne_[1]}, least_squares_(!bc.all_closed()) {
+    const std::int64_t total = st_[2] * ne_[2];
+    // An edge from node i along a lies in a wall iff i is at an extreme of some other axis.
+    auto boundary_edge = [&](const IVec<3>& i, int a) {
+      for (int b = 0; b < 3; ++b)
+        if (b != a && (i[b] == 0 || i[b] == ne_[b] - 1)) return true;
+      return false;
+    };
+    // Boundary nodes in BFS order from the corner (0, 0, 0); the tree edge that reached each one.
+    std::vector<int> id(static_cast<std::size_t>(total), -1); // compact id of boundary nodes
+    order_.reserve(static_cast<std::size_t>(2 * (st_[2] + ne_[0] * ne_[2] + ne_[1] * ne_[2])));
+    id[0] = 0;
+    order_.push_back(0);
+    tree_.push_back(TreeEdge{});
+    for (std::size_t q = 0; q < order_.size(); ++q) {
+      const std::int64_t o = order_[q];
       const IVec<3> i = index_of(o);
       for (int a = 0; a < 3; ++a) {
-        if (i[a] + 1 >= ne[a] || !boundary_edge(i, a)) continue;
+        for (int dir = -1; dir <= 1; dir += 2) {
+          IVec<3> j = i;
+          j[a] += dir;
+          if (j[a] < 0 || j[a] >= ne_[a]) continue;
+          const IVec<3>& from = dir > 0 ? i : j; // the edge runs from `from` along +a
+          if (!boundary_edge(from, a)) continue;
+          const std::int64_t oj = off(j);
+          if (id[static_cast<std::size_t>(oj)] >= 0) continue;
+          id[static_cast<std::size_t>(oj)] = static_cast<int>(order_.size());
+          order_.push_back(oj);
+          tree_.push_back(TreeEdge{o, a, from, dir});
+        }
+      }
+    }
+    if (!least_squares_) return;
+    // min sum_e (psi_e + (phi_j - phi_i)/h)^2 over boundary edges, phi_0 = 0 (node 0 removed).
+    const Eigen::Index m = static_cast<Eigen::Index>(order_.size()) - 1;
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<std::size_t>(m) * 9);
+    Eigen::VectorXd diag = Eigen::VectorXd::Zero(m);
+    for (const std::int64_t o : order_) {
+      const IVec<3> i = index_of(o);
+      for (int a = 0; a < 3; ++a) {
+        if (i[a] + 1 >= ne_[a] || !boundary_edge(i, a)) continue;
         IVec<3> j = i;
         j[a] += 1;
         const int ki = id[static_cast<std::size_t>(o)] - 1, kj = id[static_cast<std::size_t>(off(j))] - 1;
-        const double pe = static_cast<double>(psi[a](i)) * h; // scaled by h^2: (h psi_e + phi_j - phi_i)^2
-        if (ki >= 0) {
-          diag[ki] += 1.0;
-          rhs[ki] += pe;
-        }
-        if (kj >= 0) {
-          diag[kj] += 1.0;
-          rhs[kj] -= pe;
-        }
+        edges_.push_back(LsqEdge{ki, kj, a, i});
+        if (ki >= 0) diag[ki] += 1.0;
+        if (kj >= 0) diag[kj] += 1.0;
         if (ki >= 0 && kj >= 0) {
           t.emplace_back(ki, kj, -1.0);
           t.emplace_back(kj, ki, -1.0);
@@ -224,30 +212,88 @@ DenseVector<T> boundary_fix(PotentialField<3, T>& psi, const ExteriorBoundary<3>
       t.emplace_back(k, k, diag[k]);
     Eigen::SparseMatrix<double> A(m, m);
     A.setFromTriplets(t.begin(), t.end());
-    DirectSolver<double> solver;
-    solver.compute(A);
-    const Eigen::VectorXd x = solver.solve(rhs);
-    for (std::size_t q = 1; q < order.size(); ++q)
-      phi[order[q]] = static_cast<T>(x[static_cast<Eigen::Index>(q) - 1]);
+    solver_ = std::make_unique<DirectSolver<double>>();
+    solver_->compute(A);
   }
-  // psi += grad phi_BC on edges touching the boundary (each edge once).
-  const T ih = static_cast<T>(1.0 / h);
-  for (const std::int64_t o : order) {
-    const IVec<3> i = index_of(o);
-    for (int a = 0; a < 3; ++a) {
-      if (i[a] + 1 < ne[a]) {
-        IVec<3> j = i;
-        j[a] += 1;
-        psi[a](i) += (phi[off(j)] - phi[o]) * ih;
+
+  /// Returns phi_BC on the node box (zero in the interior) and adds grad phi_BC to psi on every
+  /// edge touching the boundary. psi must live on the lattice given at construction.
+  DenseVector<T> apply(PotentialField<3, T>& psi) {
+    if (!(psi.lattice() == lat_))
+      raise<input_error>("BoundaryFix: the potential lives on a different lattice");
+    const double h = lat_.h();
+    DenseVector<T> phi = DenseVector<T>::Zero(st_[2] * ne_[2]);
+    if (!least_squares_) {
+      // Tree edge: psi_e + (phi_to - phi_from)/h = 0 along +a (BFS order: the parent is set).
+      for (std::size_t q = 1; q < order_.size(); ++q) {
+        const TreeEdge& e = tree_[q];
+        const T pe = psi[e.axis](e.from);
+        phi[order_[q]] =
+            e.dir > 0 ? phi[e.parent] - static_cast<T>(h) * pe : phi[e.parent] + static_cast<T>(h) * pe;
       }
-      if (i[a] > 0) {
-        IVec<3> j = i;
-        j[a] -= 1;
-        if (!detail::cf::on_box_boundary<3>(j, ne)) psi[a](j) += (phi[o] - phi[off(j)]) * ih;
+    } else {
+      Eigen::VectorXd rhs = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(order_.size()) - 1);
+      for (const LsqEdge& e : edges_) {
+        const double pe =
+            static_cast<double>(psi[e.axis](e.from)) * h; // scaled by h^2: (h psi_e + phi_j - phi_i)^2
+        if (e.ki >= 0) rhs[e.ki] += pe;
+        if (e.kj >= 0) rhs[e.kj] -= pe;
+      }
+      const Eigen::VectorXd x = solver_->solve(rhs);
+      for (std::size_t q = 1; q < order_.size(); ++q)
+        phi[order_[q]] = static_cast<T>(x[static_cast<Eigen::Index>(q) - 1]);
+    }
+    // psi += grad phi_BC on edges touching the boundary (each edge once).
+    const T ih = static_cast<T>(1.0 / h);
+    for (const std::int64_t o : order_) {
+      const IVec<3> i = index_of(o);
+      for (int a = 0; a < 3; ++a) {
+        if (i[a] + 1 < ne_[a]) {
+          IVec<3> j = i;
+          j[a] += 1;
+          psi[a](i) += (phi[off(j)] - phi[o]) * ih;
+        }
+        if (i[a] > 0) {
+          IVec<3> j = i;
+          j[a] -= 1;
+          if (!detail::cf::on_box_boundary<3>(j, ne_)) psi[a](j) += (phi[o] - phi[off(j)]) * ih;
+        }
       }
     }
+    return phi;
   }
-  return phi;
+
+private:
+  struct TreeEdge {
+    std::int64_t parent = 0; // node the edge came from (BFS)
+    int axis = 0;
+    IVec<3> from{}; // the edge runs from `from` along +axis
+    int dir = 1;    // +1: the new node is at from + e_axis; -1: it is `from`
+  };
+  struct LsqEdge {
+    int ki, kj; // unknowns of the edge's ends (-1: node 0, fixed at phi = 0)
+    int axis;
+    IVec<3> from;
+  };
+  [[nodiscard]] std::int64_t off(const IVec<3>& i) const { return i[0] + st_[1] * i[1] + st_[2] * i[2]; }
+  [[nodiscard]] IVec<3> index_of(std::int64_t o) const {
+    return IVec<3>{static_cast<int>(o % ne_[0]), static_cast<int>((o / ne_[0]) % ne_[1]),
+                   static_cast<int>(o / st_[2])};
+  }
+  Lattice<3> lat_;
+  IVec<3> ne_;
+  std::array<std::int64_t, 3> st_;
+  bool least_squares_;
+  std::vector<std::int64_t> order_;
+  std::vector<TreeEdge> tree_;
+  std::vector<LsqEdge> edges_;
+  std::unique_ptr<DirectSolver<double>> solver_;
+};
+
+/// One-off boundary fix (builds a BoundaryFix and applies it): see BoundaryFix.
+template <class T>
+DenseVector<T> boundary_fix(PotentialField<3, T>& psi, const ExteriorBoundary<3>& bc) {
+  return BoundaryFix<T>(psi.lattice(), bc).apply(psi);
 }
 
 /// The Coulomb-gauge solve of eq. 12.7 with zero Dirichlet data (the boundary fix is applied
@@ -358,7 +404,8 @@ public:
     if constexpr (D == 3) {
       {
         auto s = timer_.scope("boundary fix");
-        phi_bc_ = boundary_fix(psi_, opt_.boundary);
+        if (!boundary_fix_) boundary_fix_.emplace(lat_, opt_.boundary); // once: the tree / factor
+        phi_bc_ = boundary_fix_->apply(psi_);
       }
       if (gauge_) {
         auto s = timer_.scope("gauge");
@@ -388,6 +435,7 @@ private:
   PotentialField<D, T> psi_;
   std::conditional_t<D == 3, std::optional<GaugeCorrection<T>>, NoGauge> gauge_{};
   std::conditional_t<D == 3, DenseVector<T>, NoGauge> phi_bc_{};
+  std::conditional_t<D == 3, std::optional<BoundaryFix<T>>, NoGauge> boundary_fix_{};
   std::unique_ptr<PressureProjection<D, T>> projection_;
   FaceField<D, T> projected_;
   PotentialReport report_{};
