@@ -167,7 +167,7 @@ public:
     order_.reserve(static_cast<std::size_t>(2 * (st_[2] + ne_[0] * ne_[2] + ne_[1] * ne_[2])));
     id[0] = 0;
     order_.push_back(0);
-    tree_.push_back(TreeEdge{});
+    if (!least_squares_) tree_.push_back(TreeEdge{}); // node 0: phi = 0, no edge
     for (std::size_t q = 0; q < order_.size(); ++q) {
       const std::int64_t o = order_[q];
       const IVec<3> i = index_of(o);
@@ -182,7 +182,7 @@ public:
           if (id[static_cast<std::size_t>(oj)] >= 0) continue;
           id[static_cast<std::size_t>(oj)] = static_cast<int>(order_.size());
           order_.push_back(oj);
-          tree_.push_back(TreeEdge{o, a, from, dir});
+          if (!least_squares_) tree_.push_back(TreeEdge{o, a, from, dir}); // the traversal's only input
         }
       }
     }

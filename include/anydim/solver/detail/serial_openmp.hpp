@@ -16,8 +16,9 @@
 // dyn-var = true and nthreads-var = 1 on the calling thread serialises the regions it opens and
 // nothing else in the process. The entry points are looked up in an already loaded libgomp
 // (dlopen with RTLD_NOLOAD): no link dependency, and a no-op where CHOLMOD was built without OpenMP
-// or with another runtime. An OpenMP-threaded BLAS called from those regions would run serial too;
-// Debian's default BLAS for CHOLMOD here is OpenBLAS serial/pthreads, which this does not touch.
+// or with another runtime. An OpenMP-threaded BLAS (libopenblas0-openmp) called inside the scope
+// would also see nthreads-var = 1 and run serial; the serial and pthreads OpenBLAS builds (the
+// bootstrap installs the serial one) do not read these ICVs.
 #if defined(__unix__) || defined(__APPLE__)
 #include <dlfcn.h>
 #endif
