@@ -5,6 +5,8 @@
 #include <anydim/solver.hpp>
 #include <doctest/doctest.h>
 
+#include <atomic>
+
 #include <cmath>
 #include <Eigen/Dense>
 #include <limits>
@@ -224,6 +226,49 @@ TEST_CASE("CHOLMOD's OpenMP regions run serial inside SerialOpenMPScope, and the
   const DenseVector<double> x = llt.solve(A * DenseVector<double>::Ones(300));
   CHECK((x.array() - 1.0).abs().maxCoeff() < 1e-12); // cond(A) < 3: round-off level
   CHECK(detail::SerialOpenMPScope::calling_thread_icvs() == before);
+}
+#endif
+
+#if defined(ANYDIM_HAS_SUITESPARSE) && !defined(ANYDIM_NO_GOMP_INTERPOSE) && defined(__linux__) &&           \
+    defined(__GNUC__)
+TEST_CASE(
+    "inside SerialOpenMPScope CHOLMOD's regions are plain calls; elsewhere GOMP_parallel is libgomp's") {
+  REQUIRE(detail::SerialOpenMPScope::interposed()); // the executable's GOMP_parallel wins
+  // 3D Laplacian on 12^3: enough fill for CHOLMOD's supernodal factorisation (its OpenMP regions)
+  const int m = 12, n = m * m * m;
+  std::vector<Eigen::Triplet<double>> t;
+  auto id = [&](int i, int j, int k) { return (k * m + j) * m + i; };
+  for (int k = 0; k < m; ++k)
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i) {
+        t.emplace_back(id(i, j, k), id(i, j, k), 6.0);
+        if (i > 0) t.emplace_back(id(i, j, k), id(i - 1, j, k), -1.0);
+        if (i + 1 < m) t.emplace_back(id(i, j, k), id(i + 1, j, k), -1.0);
+        if (j > 0) t.emplace_back(id(i, j, k), id(i, j - 1, k), -1.0);
+        if (j + 1 < m) t.emplace_back(id(i, j, k), id(i, j + 1, k), -1.0);
+        if (k > 0) t.emplace_back(id(i, j, k), id(i, j, k - 1), -1.0);
+        if (k + 1 < m) t.emplace_back(id(i, j, k), id(i, j, k + 1), -1.0);
+      }
+  Eigen::SparseMatrix<double> A(n, n);
+  A.setFromTriplets(t.begin(), t.end());
+  const long before = detail::serial_openmp_regions;
+  CholmodLLT<double> llt(A);
+  const long regions = detail::serial_openmp_regions - before;
+  MESSAGE("CHOLMOD regions run as plain calls: " << regions);
+  CHECK(regions > 0);
+  const DenseVector<double> x = llt.solve(A * DenseVector<double>::Ones(n));
+  CHECK((x.array() - 1.0).abs().maxCoeff() < 1e-12); // cond(A) < 12: round-off level
+  // outside a scope a region gets libgomp's team (2 threads asked, dyn-var off: 2 run the body)
+  std::atomic<int> calls{0};
+  auto body = [](void* c) { static_cast<std::atomic<int>*>(c)->fetch_add(1); };
+  GOMP_parallel(body, &calls, 2, 0);
+  CHECK(calls == 2);
+  {
+    detail::SerialOpenMPScope serial; // inside: once, on this thread
+    calls = 0;
+    GOMP_parallel(body, &calls, 2, 0);
+    CHECK(calls == 1);
+  }
 }
 #endif
 
