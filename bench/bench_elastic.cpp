@@ -5,14 +5,16 @@
 // assembly; CHOLMOD (supernodal LLT, factorising every Newton iteration), CHOLMOD with factorisation
 // reuse (inexact Newton: CG preconditioned with the last factorisation, refactorising when that
 // stalls), for the shell also reuse + Gauss-Newton hinge Hessians ("+gn": k grad theta grad theta^T
-// instead of the eigen-projected hinge Hessian, HingeBending::set_gauss_newton) and
+// instead of the eigen-projected hinge Hessian, HingeBending::set_gauss_newton), the sparsified
+// preconditioner ("+sparse": CG on A preconditioned with a factorisation of A without the hinge
+// wing-wing couplings, PSD-compensated; IntegratorOptions::sparsified_preconditioner) and
 // Jacobi-preconditioned CG (the thesis's choice), each with its error against a
 // converged reference run (CHOLMOD, Newton tolerance 1e-8) after the same frames, as max vertex
-// distance / model size, and the number of numeric factorisations per frame. The shell also runs
-// reuse+gn at Newton tolerances 1e-4 and 1e-3 (time against error). The one-time sparsity pattern and
-// symbolic analysis of the first step is reported as "setup s" and left out of s/frame (an animation
-// pays it once). Target: the shell at <= 0.25 s per frame (the thesis: 7.27 s per frame for the
-// umbrella on a 2.8 GHz CPU).
+// distance / model size, and the number of numeric factorisations (of A, and of the sparsified P)
+// per frame. The shell also runs reuse+gn at Newton tolerances 1e-4 and 1e-3 (time against error). The
+// one-time sparsity pattern and symbolic analysis of the first step is reported as "setup s" and left out of
+// s/frame (an animation pays it once). Target: the shell at <= 0.25 s per frame (the thesis: 7.27 s per frame
+// for the umbrella on a 2.8 GHz CPU).
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
 #include <anydim/mesh/generate.hpp>
@@ -29,7 +31,7 @@ namespace {
 
 struct RunStats {
   double per_frame = 0, newton_per_frame = 0, linear_share = 0, assembly_share = 0, error = 0;
-  double factorizations_per_frame = 0, linear_iterations_per_frame = 0;
+  double factorizations_per_frame = 0, linear_iterations_per_frame = 0, sparsified_per_frame = 0;
   double setup = 0; // one-time sparsity pattern + symbolic analysis (first step), not in per_frame
   Eigen::VectorXd q;
 };
@@ -42,7 +44,7 @@ RunStats run(const ElasticScene& scene, IntegratorOptions opt, int frames, Setup
   ImplicitEuler<decltype(model)> sim(model, opt);
   setup(sim);
   RunStats s;
-  long its = 0, facs = 0, lits = 0;
+  long its = 0, facs = 0, lits = 0, sfacs = 0;
   double lin = 0, asmb = 0;
   const double total = time_call([&] {
     for (int f = 0; f < frames; ++f) {
@@ -56,6 +58,7 @@ RunStats run(const ElasticScene& scene, IntegratorOptions opt, int frames, Setup
       }
       its += r.newton.iterations;
       facs += r.newton.factorizations;
+      sfacs += r.newton.sparsified_factorizations;
       lits += r.newton.linear_iterations;
       lin += r.newton.linear_seconds;
       asmb += r.newton.assembly_seconds;
@@ -66,6 +69,7 @@ RunStats run(const ElasticScene& scene, IntegratorOptions opt, int frames, Setup
   s.newton_per_frame = static_cast<double>(its) / frames;
   s.factorizations_per_frame = static_cast<double>(facs) / frames;
   s.linear_iterations_per_frame = static_cast<double>(lits) / frames;
+  s.sparsified_per_frame = static_cast<double>(sfacs) / frames;
   s.linear_share = lin / (total - s.setup);
   s.assembly_share = asmb / (total - s.setup);
   s.q = sim.dofs().head(3 * model.layout().vertices);
@@ -85,21 +89,28 @@ void scene_rows(const std::string& name, const ElasticScene& scene, IntegratorOp
   ro.newton_tolerance = 1e-8;
   ro.max_newton_iterations = 200;
   ro.linear_solver = LinearSolverKind::cholmod;
+  ro.sparsified_preconditioner = false;
   const RunStats ref = run<Parts>(scene, ro, frames, setup, nullptr);
   double base = 0;
   const std::string direct = has_cholmod ? "cholmod" : "ldlt";
   // variant: 0 direct; 1 direct + reuse; 2 direct + reuse + Gauss-Newton hinge Hessians (shells
-  // only); 3 CG. Then, for shells, variant 2 at looser Newton tolerances (time against error).
+  // only); 3 CG; shells only: 4 sparsified preconditioner + gn, 5 sparsified + reuse + gn (variants
+  // 0-2 factorise A itself: sparsified_preconditioner off, the default). Then, for shells, variant
+  // 2 at looser Newton tolerances (time against error).
   auto row = [&](int variant, double tolerance) {
     IntegratorOptions o = opt;
     o.newton_tolerance = tolerance;
     o.linear_solver = variant == 3 ? LinearSolverKind::cg : LinearSolverKind::cholmod;
-    o.reuse_factorization = variant == 1 || variant == 2;
-    const RunStats s = run<Parts>(scene, o, frames, setup, &ref.q, variant == 2);
+    o.reuse_factorization = variant == 1 || variant == 2 || variant == 5;
+    o.sparsified_preconditioner = variant >= 4;
+    const bool gn = variant == 2 || variant >= 4;
+    const RunStats s = run<Parts>(scene, o, frames, setup, &ref.q, gn);
     std::string solver = variant == 0   ? direct
                          : variant == 1 ? direct + "+reuse"
                          : variant == 2 ? direct + "+reuse+gn"
-                                        : "cg";
+                         : variant == 3 ? "cg"
+                         : variant == 4 ? direct + "+sparse+gn"
+                                        : direct + "+sparse+reuse+gn";
     if (variant == 0 && tolerance == opt.newton_tolerance) base = s.per_frame;
     const std::string tol = bench::fmt(tolerance, "%.0e");
     const std::string key = name + "_" + solver + (tolerance == opt.newton_tolerance ? "" : "_tol" + tol);
@@ -110,6 +121,7 @@ void scene_rows(const std::string& name, const ElasticScene& scene, IntegratorOp
     res.set(key + "_newton_per_frame", s.newton_per_frame);
     res.set(key + "_linear_share", s.linear_share);
     res.set(key + "_factorizations_per_frame", s.factorizations_per_frame);
+    res.set(key + "_sparsified_factorizations_per_frame", s.sparsified_per_frame);
     res.set(key + "_linear_iterations_per_frame", s.linear_iterations_per_frame);
     res.set(key + "_assembly_share", s.assembly_share);
     res.set(key + "_rel_error_vs_reference", s.error);
@@ -117,11 +129,12 @@ void scene_rows(const std::string& name, const ElasticScene& scene, IntegratorOp
     table.row({name, solver, tol, bench::fmt(s.per_frame, "%.4f"), bench::fmt(1.0 / s.per_frame, "%.2f"),
                bench::fmt(s.setup, "%.3f"), bench::fmt(s.per_frame / base, "%.2f"),
                bench::fmt(s.newton_per_frame, "%.1f"), bench::fmt(s.factorizations_per_frame, "%.1f"),
-               bench::fmt(s.linear_iterations_per_frame, "%.0f"), bench::fmt(100 * s.linear_share, "%.0f%%"),
-               bench::fmt(100 * s.assembly_share, "%.0f%%"), bench::fmt(s.error, "%.2e")});
+               bench::fmt(s.sparsified_per_frame, "%.1f"), bench::fmt(s.linear_iterations_per_frame, "%.0f"),
+               bench::fmt(100 * s.linear_share, "%.0f%%"), bench::fmt(100 * s.assembly_share, "%.0f%%"),
+               bench::fmt(s.error, "%.2e")});
   };
-  for (int variant = 0; variant < 4; ++variant)
-    if (variant != 2 || Parts::shells) row(variant, opt.newton_tolerance);
+  for (int variant = 0; variant < 6; ++variant)
+    if ((variant != 2 && variant < 4) || Parts::shells) row(variant, opt.newton_tolerance);
   if constexpr (Parts::shells)
     for (double tolerance : {1e-4, 1e-3})
       row(2, tolerance);
@@ -133,7 +146,8 @@ int main(int argc, char** argv) {
   bench::Args args(argc, argv, "bench_elastic");
   bench::Results res(args);
   bench::Table table({"scene", "solver", "Newton tol", "s/frame", "frames/s", "setup s", "x direct",
-                      "Newton/frame", "factor/frame", "lin its/frame", "linear", "assembly", "err vs ref"});
+                      "Newton/frame", "factor/frame", "sparse factor/frame", "lin its/frame", "linear",
+                      "assembly", "err vs ref"});
   IntegratorOptions opt;
   opt.dt = 1.0 / 24.0;
   opt.newton_tolerance = 1e-5;
@@ -183,12 +197,15 @@ int main(int argc, char** argv) {
   }
   table.print();
   const std::string d = has_cholmod ? "cholmod" : "ldlt";
-  const double shell =
+  const double old_best =
       std::min({res.get("shell6144_" + d + "_s_per_frame"), res.get("shell6144_" + d + "+reuse_s_per_frame"),
                 res.get("shell6144_" + d + "+reuse+gn_s_per_frame")});
-  std::printf(
-      "umbrella-sized shell, Newton tolerance 1e-5: %.3f s per frame (target 0.25 s; thesis 7.27 s): %s\n",
-      shell, shell <= 0.25 ? "met" : "missed");
+  const double shell = std::min({old_best, res.get("shell6144_" + d + "+sparse+gn_s_per_frame"),
+                                 res.get("shell6144_" + d + "+sparse+reuse+gn_s_per_frame")});
+  std::printf("umbrella-sized shell, Newton tolerance 1e-5: %.3f s per frame (target 0.25 s; thesis 7.27 s): "
+              "%s; best "
+              "with A's own factorisation %.3f s (its time / the best time: %.2f in this run)\n",
+              shell, shell <= 0.25 ? "met" : "missed", old_best, old_best / shell);
   for (const char* tol : {"1e-04", "1e-03"}) {
     const std::string key = "shell6144_" + d + "+reuse+gn_tol" + tol;
     const double t = res.get(key + "_s_per_frame");

@@ -2,12 +2,14 @@
 // scripted rod-edge rotation, projections are PSD.
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
+#include <anydim/mesh/generate.hpp>
 
 #include <doctest/doctest.h>
 
 #include <Eigen/Eigenvalues>
 #include <numbers>
 #include <random>
+#include <set>
 
 using namespace anydim;
 
@@ -226,6 +228,8 @@ Eigen::VectorXd run_sheet(const IntegratorOptions& opt, int steps, NewtonReport*
       total->factorizations += r.newton.factorizations;
       total->reused_solves += r.newton.reused_solves;
       total->regularisations += r.newton.regularisations;
+      total->sparsified_factorizations += r.newton.sparsified_factorizations;
+      total->linear_iterations += r.newton.linear_iterations;
     }
   }
   return sim.dofs();
@@ -243,7 +247,8 @@ TEST_CASE("factorisation reuse, projection memory and predictors reach the same 
   base.newton_tolerance = 1e-6; // max Newton step 1e-6 * 0.58 m at convergence
   base.max_newton_iterations = 200;
   base.mass_damping = 0.5;
-  base.projection_memory = 0; // probe the exact Hessian at every step (the original behaviour)
+  base.projection_memory = 0;             // probe the exact Hessian at every step (the original behaviour)
+  base.sparsified_preconditioner = false; // A's own factorisation every iteration (tested below)
   NewtonReport rb;
   const Eigen::VectorXd ref = run_sheet(base, 3, &rb);
   CHECK(rb.regularisations >= 3); // the hanging sheet needs projection at every step
@@ -285,6 +290,115 @@ TEST_CASE("factorisation reuse, projection memory and predictors reach the same 
     o.linear_solver = LinearSolverKind::ldlt;
     o.reuse_factorization = true;
     CHECK(max_distance(run_sheet(o, 3), ref) <= tol);
+  }
+}
+
+TEST_CASE("sparsified preconditioner: P >= A without the hinge wing-wing couplings, PSD compensated") {
+  ShellModel model = build_model<ShellParts>(hanging_sheet());
+  const int n = model.layout().size();
+  std::vector<int> free_index(static_cast<std::size_t>(n));
+  int nf = 0;
+  for (int d = 0; d < n; ++d)
+    free_index[static_cast<std::size_t>(d)] = d < 3 ? -1 : nf++; // vertex 0 pinned
+  detail::Assembler<ShellModel> as;
+  as.build(model, free_index, nf);
+  REQUIRE(as.has_narrow());
+  CHECK(as.narrow().nonZeros() < as.matrix().nonZeros());
+  // the narrow pattern holds exactly the pairs of vertices that share a triangle (and each vertex block)
+  std::set<std::pair<int, int>> share;
+  for (const auto& t : hanging_sheet().triangles)
+    for (int a : t)
+      for (int b : t)
+        share.insert({a, b});
+  std::vector<int> vertex_of(static_cast<std::size_t>(nf));
+  for (int d = 3; d < n; ++d)
+    vertex_of[static_cast<std::size_t>(free_index[static_cast<std::size_t>(d)])] = d / 3;
+  using Mat = detail::Assembler<ShellModel>::Matrix;
+  long wing = 0;
+  for (int c = 0; c < nf; ++c)
+    for (Mat::InnerIterator e(as.narrow(), c); e; ++e) {
+      const int a = vertex_of[static_cast<std::size_t>(e.row())], b = vertex_of[static_cast<std::size_t>(c)];
+      wing += a != b && !share.count({a, b});
+    }
+  CHECK(wing == 0);
+  // at a bent, stretched configuration (projected stencils): P - A is PSD and P is PD
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  Eigen::VectorXd q = model.initial_dofs();
+  for (int v = 0; v < model.layout().vertices; ++v) {
+    const Vec3 x = q.segment<3>(3 * v);
+    q.segment<3>(3 * v) = Vec3(x[0], x[1] * std::cos(2.0 * x[0]), 0.2 * std::sin(3.0 * x[0]) * x[1]) +
+                          Vec3(u(rng), u(rng), u(rng));
+  }
+  Mat& A = as.matrix();
+  std::fill(A.valuePtr(), A.valuePtr() + A.nonZeros(), 0.0);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+  detail::Assembler<ShellModel>::Failure f;
+  as.assemble(model, q, EvalRequest{EvalOrder::hessian, HessianProjection::clamp}, g, A.valuePtr(), f);
+  REQUIRE(f.ok);
+  as.narrow_values(A.valuePtr());
+  const Eigen::MatrixXd Ad = Eigen::MatrixXd(Mat(A.selfadjointView<Eigen::Lower>()));
+  const Eigen::MatrixXd Pd = Eigen::MatrixXd(Mat(as.narrow().selfadjointView<Eigen::Lower>()));
+  const double scale = Ad.cwiseAbs().maxCoeff();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> diff(Pd - Ad), a_eig(Ad);
+  MESSAGE("min eig (P - A) / max|A| = " << diff.eigenvalues().minCoeff() / scale << ", min eig A / max|A| = "
+                                        << a_eig.eigenvalues().minCoeff() / scale);
+  CHECK(diff.eigenvalues().minCoeff() >= -1e-12 * scale); // round-off of a 300x300 eigensolve
+  CHECK(diff.eigenvalues().maxCoeff() > 1e-6 * scale);    // the compensation is there
+  // entries of P away from the compensated wing blocks are A's
+  long same = 0, total = 0;
+  for (int c = 0; c < nf; ++c)
+    for (Mat::InnerIterator e(as.narrow(), c); e; ++e) {
+      ++total;
+      same += Pd(e.row(), c) == Ad(e.row(), c);
+    }
+  CHECK(same > total / 2);
+  // a model without weak couplings has no narrow matrix
+  SimplicialComplex box = make_box_solid(Vec3::Zero(), Vec3::Ones(), {2, 2, 2});
+  auto solid = build_model<SolidParts>(scene_from_mesh(box));
+  std::vector<int> all(static_cast<std::size_t>(solid.layout().size()));
+  for (int d = 0; d < solid.layout().size(); ++d)
+    all[static_cast<std::size_t>(d)] = d;
+  detail::Assembler<decltype(solid)> sa;
+  sa.build(solid, all, solid.layout().size());
+  CHECK_FALSE(sa.has_narrow());
+}
+
+TEST_CASE("sparsified preconditioner: the Newton solves reach the state of A's own factorisation") {
+  IntegratorOptions base;
+  base.newton_tolerance = 1e-6;
+  base.max_newton_iterations = 200;
+  base.mass_damping = 0.5;
+  base.sparsified_preconditioner = false;
+  const Eigen::VectorXd ref = run_sheet(base, 3);
+  const double tol = 20.0 * base.newton_tolerance * 0.58; // as in the test case above
+  for (bool reuse : {false, true})
+    for (LinearSolverKind k : {LinearSolverKind::cholmod, LinearSolverKind::ldlt}) {
+      CAPTURE(reuse);
+      CAPTURE(static_cast<int>(k));
+      IntegratorOptions o = base;
+      o.sparsified_preconditioner = true;
+      o.reuse_factorization = reuse;
+      o.linear_solver = k;
+      NewtonReport r;
+      CHECK(max_distance(run_sheet(o, 3, &r), ref) <= tol);
+      CHECK(r.sparsified_factorizations > 0);
+      CHECK(r.factorizations == 0); // P always sufficed: A was never factorised (nor analysed)
+      CHECK(r.linear_iterations >= r.iterations);
+      if (reuse) CHECK(r.sparsified_factorizations < r.iterations);
+    }
+  SUBCASE("with Rayleigh stiffness damping (its dropped entries compensated on the diagonal)") {
+    IntegratorOptions o = base;
+    o.stiffness_damping = 0.01;
+    // projected from the first iteration on both sides: with damping, the run that probes the exact
+    // Hessian first settles 4.7 mm away (another stationary point of the non-convex sheet), whatever
+    // the linear solver
+    o.exact_hessian_first = false;
+    const Eigen::VectorXd rd = run_sheet(o, 3);
+    o.sparsified_preconditioner = true;
+    NewtonReport r;
+    CHECK(max_distance(run_sheet(o, 3, &r), rd) <= tol);
+    CHECK(r.factorizations == 0);
   }
 }
 

@@ -101,6 +101,19 @@ constexpr bool uses_rod_frames() {
     return false;
 }
 
+/// True when the couplings that only this term creates are weak beside the model's other terms
+/// (HingeBending: bending couples the two wing vertices of a hinge, which share no triangle, and is
+/// orders of magnitude softer than the membrane on the same triangles). The integrator's sparsified
+/// preconditioner (IntegratorOptions::sparsified_preconditioner) factorises the Hessian without
+/// those couplings, compensated so that it stays positive semi-definite and above the Hessian.
+template <class T>
+constexpr bool weak_couplings() {
+  if constexpr (requires { T::weak_couplings; })
+    return T::weak_couplings;
+  else
+    return false;
+}
+
 /// Calls t.end_step(c) when the term has per-step state, nothing otherwise.
 template <EnergyTerm T>
 void end_step(T& t, const Configuration& c) {

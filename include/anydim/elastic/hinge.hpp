@@ -106,6 +106,9 @@ inline bool dihedral_angle(const Vec3& xa, const Vec3& xb, const Vec3& p, const 
 class HingeBending {
 public:
   static constexpr int stencil_dofs = 12;
+  // The wing-wing coupling (p, q share no triangle) is bending-weak beside the membrane: the
+  // sparsified preconditioner may drop it (energy_concepts.hpp, weak_couplings()).
+  static constexpr bool weak_couplings = true;
 
   struct Hinge {
     std::array<int, 4> vertices; // xa, xb, p, q

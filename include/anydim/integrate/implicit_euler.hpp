@@ -13,7 +13,9 @@
 // PSD-projected Hessians, a backtracking (Armijo) line search, and stops when the Newton step is
 // below `newton_tolerance` (times the model's size for positions, in radians for angles).
 // Linear solves: CHOLMOD supernodal LLT / SimplicialLDLT / CG (linear_solver.hpp), with the pattern
-// and symbolic factorisation reused across iterations and steps.
+// and symbolic factorisation reused across iterations and steps; optionally inexact (PCG with an
+// older factor, or with the factor of a sparsified Hessian), in which case a step that would meet
+// the criterion is re-solved accurately first (a truncated CG step is too short to judge by).
 //
 // After each accepted step: rod reference frames are parallel transported in time, then every
 // energy term's end_step hook runs (reference-twist anchors, connections' incremental angles).
@@ -92,6 +94,24 @@ struct IntegratorOptions {
   // third on) cannot reach reuse_tolerance within reuse_max_iterations (SymmetricSolver::
   // solve_preconditioned): the factorisation it ends in comes earlier, without the wasted iterations.
   bool reuse_early_exit = true;
+  // Sparsified preconditioner (direct solvers; models with weak_couplings() terms: shells with hinge
+  // bending). Each Newton system A p = -r is first solved by CG preconditioned with a factorisation
+  // of the narrow matrix P >= A (A without a hinge's wing-wing couplings, compensated to stay PSD:
+  // integrate/detail/assembly.hpp) to relative residual `reuse_tolerance` within
+  // `sparsified_max_iterations`; only when that fails is A itself factorised (A's symbolic analysis
+  // then waits for that first fallback). With reuse_factorization the last factor of P is tried
+  // first (reuse_max_iterations) and P is refactorised only when that fails. Off by default: P's
+  // factor is far cheaper (umbrella-sized shell: 77 instead of 297 Mflop, 7.0 instead of 16.4 ms),
+  // but the CG on A needs more iterations (67 instead of 45 per frame, Newton 11.4 instead of 10.1)
+  // and the per-frame time came out equal within this machine's noise; on a 4x finer shell (12.5 k
+  // vertices) it was 35 % slower (645 instead of 135 CG iterations over 3 frames).
+  bool sparsified_preconditioner = false;
+  int sparsified_max_iterations = 20;
+  // An inexact step (reused-factor or sparsified PCG, relative residual reuse_tolerance) may end the
+  // Newton solve only after it is re-solved, warm-started, to this relative residual: a truncated CG
+  // step is shorter than the Newton step (CG iterates grow in norm), so the loose step would stop
+  // Newton early by the step criterion. 0: no re-solve.
+  double inexact_final_tolerance = 1e-4;
   LinearSolverKind linear_solver = LinearSolverKind::cholmod;
   double cg_tolerance = 1e-8;
   int cg_max_iterations = 20000;
@@ -109,10 +129,11 @@ struct NewtonReport {
   std::vector<double> residuals;  // ||grad Phi|| over the free DOFs at each iterate
   std::vector<double> step_norms; // max |Newton step| at each iterate
   int line_search_backtracks = 0;
-  long linear_iterations = 0; // CG iterations (1 per direct solve)
-  int factorizations = 0;     // numeric factorisations (direct solvers; failed ones included)
-  int reused_solves = 0;      // Newton systems solved by CG preconditioned with an older factor
-  int regularisations = 0;    // factorisations that needed a diagonal shift or projection
+  long linear_iterations = 0;        // CG iterations (1 per direct solve)
+  int factorizations = 0;            // numeric factorisations (direct solvers; failed ones included)
+  int sparsified_factorizations = 0; // factorisations of the sparsified preconditioner P
+  int reused_solves = 0;             // Newton systems solved by CG preconditioned with an older factor
+  int regularisations = 0;           // factorisations that needed a diagonal shift or projection
   double assembly_seconds = 0.0;
   double linear_seconds = 0.0; // factorisation + solve
   double seconds = 0.0;
@@ -347,7 +368,11 @@ private:
       }
     assembler_.build(*model_, free_index, static_cast<int>(free_.size()));
     kn_ = assembler_.matrix();
-    if (!free_.empty()) solver_.analyze(assembler_.matrix());
+    // With the sparsified preconditioner A itself is factorised only as a fallback: its symbolic
+    // analysis then waits for the first factorisation (SymmetricSolver::factorize analyses lazily).
+    solver_.invalidate();
+    if (!free_.empty() && !sparsified_active()) solver_.analyze(assembler_.matrix());
+    narrow_solver_ = SymmetricSolver(options_.linear_solver); // analysed at its first factorisation
     pattern_dirty_ = false;
   }
 
@@ -445,6 +470,7 @@ private:
     a.linear_iterations += b.linear_iterations;
     a.regularisations += b.regularisations;
     a.factorizations += b.factorizations;
+    a.sparsified_factorizations += b.sparsified_factorizations;
     a.reused_solves += b.reused_solves;
     a.assembly_seconds += b.assembly_seconds;
     a.linear_seconds += b.linear_seconds;
@@ -562,17 +588,71 @@ private:
       // solve A p = -r; on a non-PD matrix project (if not yet) then shift the diagonal
       double shift = 0.0;
       bool solved = false;
-      if (options_.reuse_factorization && solver_.has_factor()) {
+      SymmetricSolver* inexact = nullptr; // the preconditioner of an inexact (PCG) step
+      // the exact Hessian is not PD here: reassemble with projected stencils (kept for this solve)
+      auto project_stencils = [&] {
+        proj = options_.projection;
+        steps_since_projection_ = 0;
+        if (potential(h, x, xn, vn, fext, proj, true, phi, &r, rep)) return true;
+        why = "NaN or inadmissible stencil during Newton";
+        return false;
+      };
+      const bool sparsified = sparsified_active();
+      bool try_sparsified = sparsified;
+      // factorisation reuse: CG preconditioned with the last factor (of P when sparsified, else of A)
+      if (SymmetricSolver& old = sparsified ? narrow_solver_ : solver_;
+          options_.reuse_factorization && old.has_factor()) {
         const double t0 = now();
         auto s = timer_.scope("reused-factor CG");
-        solved = solver_.solve_preconditioned(A, -r, p, options_.reuse_tolerance,
-                                              options_.reuse_max_iterations, options_.reuse_early_exit) &&
+        solved = old.solve_preconditioned(A, -r, p, options_.reuse_tolerance, options_.reuse_max_iterations,
+                                          options_.reuse_early_exit) &&
                  r.dot(p) < 0.0;
-        rep.linear_iterations += solver_.iterations();
+        rep.linear_iterations += old.iterations();
         rep.linear_seconds += now() - t0;
-        if (solved) ++rep.reused_solves;
+        if (solved) {
+          ++rep.reused_solves;
+          inexact = &old;
+        }
       }
       for (int attempt = 0; attempt < 12 && !solved; ++attempt) {
+        if (try_sparsified) { // one try per matrix: factorise P, CG on A; else A's own factorisation
+          try_sparsified = false;
+          const double t0 = now();
+          bool pd;
+          {
+            {
+              auto s = timer_.scope("sparsified factor");
+              assembler_.narrow_values(A.valuePtr());
+              // Rayleigh stiffness damping (beta/h) K_n is in A's values; its dropped entries get
+              // the scalar diagonal compensation (|a| on both diagonals: PSD-safe as well)
+              if (h > 0.0 && options_.stiffness_damping > 0.0)
+                assembler_.compensate_dropped(kn_.valuePtr(), options_.stiffness_damping / h);
+              pd = narrow_solver_.factorize(assembler_.narrow());
+            }
+            ++rep.sparsified_factorizations;
+            auto s = timer_.scope("sparsified CG");
+            if (pd) {
+              solved = narrow_solver_.solve_preconditioned(A, -r, p, options_.reuse_tolerance,
+                                                           options_.sparsified_max_iterations, false) &&
+                       r.dot(p) < 0.0;
+              rep.linear_iterations += narrow_solver_.iterations();
+            }
+          }
+          rep.linear_seconds += now() - t0;
+          if (solved) {
+            inexact = &narrow_solver_;
+            break;
+          }
+          if (proj == HessianProjection::none && options_.projection != HessianProjection::none) {
+            // P's compensation is PSD-safe (P >= A) only for projected stencils: from unprojected
+            // ones P may be indefinite or a poor preconditioner, so project and try again before
+            // paying for A's own factorisation
+            ++rep.regularisations;
+            if (!project_stencils()) return false;
+            try_sparsified = true;
+            continue;
+          }
+        }
         const double t0 = now();
         bool fac;
         {
@@ -589,12 +669,8 @@ private:
         if (solved) break;
         ++rep.regularisations;
         if (proj == HessianProjection::none && options_.projection != HessianProjection::none) {
-          proj = options_.projection;
-          steps_since_projection_ = 0;
-          if (!potential(h, x, xn, vn, fext, proj, true, phi, &r, rep)) {
-            why = "NaN or inadmissible stencil during Newton";
-            return false;
-          }
+          if (!project_stencils()) return false;
+          try_sparsified = sparsified;
           continue;
         }
         double dmax = 0.0;
@@ -609,8 +685,21 @@ private:
         why = "the linear solve failed (matrix not positive definite after regularisation)";
         return false;
       }
-      // convergence criterion on the step
-      const double step = step_measure(p);
+      // convergence criterion on the step (an inexact step is first re-solved more accurately)
+      double step = step_measure(p);
+      if (step <= 1.0 && inexact && options_.inexact_final_tolerance > 0.0) {
+        const double t0 = now();
+        auto s = timer_.scope("final re-solve");
+        Eigen::VectorXd pr = p;
+        const bool ok = inexact->solve_preconditioned(A, -r, pr, options_.inexact_final_tolerance,
+                                                      4 * options_.sparsified_max_iterations, false, true) &&
+                        r.dot(pr) < 0.0;
+        rep.linear_iterations += inexact->iterations();
+        rep.linear_seconds += now() - t0;
+        // not reached: keep the loose step but do not stop on it (the next iteration solves again)
+        step = ok ? step_measure(pr) : std::max(step_measure(p), 1.0 + 1e-12);
+        if (ok) p = pr;
+      }
       rep.step_norms.push_back(step * options_.newton_tolerance);
       rep.iterations = it + 1;
       // backtracking line search on Phi
@@ -650,6 +739,10 @@ private:
     why = "Newton did not converge within the allowed iterations";
     rep.seconds = now() - t_start;
     return false;
+  }
+
+  [[nodiscard]] bool sparsified_active() const {
+    return options_.sparsified_preconditioner && assembler_.has_narrow() && solver_.direct();
   }
 
   /// max_i |p_i| / tol_i over the free DOFs (tol: newton_tolerance times the model size for
@@ -806,6 +899,7 @@ private:
   detail::Assembler<Model> assembler_;
   Matrix kn_;
   SymmetricSolver solver_;
+  SymmetricSolver narrow_solver_; // factorises the sparsified preconditioner (assembler_.narrow())
   StageTimer timer_;
   NewtonReport last_;
   std::shared_ptr<const EqualityConstraints> constraints_; // hard constraints (none: unconstrained path)

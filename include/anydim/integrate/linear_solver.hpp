@@ -71,6 +71,12 @@ public:
   /// Numeric factorisations done so far (successful or not).
   [[nodiscard]] long factorizations() const { return factorizations_; }
 
+  /// Forgets the analysis and the factor (the pattern changed); the next factorize() analyses.
+  void invalidate() {
+    analyzed_ = false;
+    factor_valid_ = false;
+  }
+
   /// Symbolic analysis of the pattern (fill-reducing ordering, supernodes); once per pattern.
   void analyze(const Matrix& lower) {
     switch (kind_) {
@@ -171,14 +177,21 @@ public:
   /// A is not positive definite along a search direction, or the tolerance was not reached (with
   /// early_exit: or is not on course to be reached within max_iterations, see below).
   /// iterations() reports the iterations run.
+  /// warm_start: x holds the start iterate (else x = 0); the tolerance is still relative to ||b||.
   bool solve_preconditioned(const Matrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                            double tolerance, int max_iterations, bool early_exit = false) {
+                            double tolerance, int max_iterations, bool early_exit = false,
+                            bool warm_start = false) {
     iterations_ = 0;
     if (!has_factor()) return false;
     const double bn = b.norm();
-    x = Eigen::VectorXd::Zero(b.size());
+    if (!warm_start || x.size() != b.size()) x = Eigen::VectorXd::Zero(b.size());
     if (!(bn > 0.0)) return std::isfinite(bn);
     Eigen::VectorXd r = b, z, p, Ap;
+    if (warm_start) {
+      r.noalias() -= lower.selfadjointView<Eigen::Lower>() * x;
+      error_ = r.norm() / bn;
+      if (error_ <= tolerance) return x.allFinite();
+    }
     if (!apply_factor(r, z)) return false;
     p = z;
     double rz = r.dot(z);
