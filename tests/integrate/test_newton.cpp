@@ -301,7 +301,9 @@ TEST_CASE("sparsified preconditioner: P >= A without the hinge wing-wing couplin
   for (int d = 0; d < n; ++d)
     free_index[static_cast<std::size_t>(d)] = d < 3 ? -1 : nf++; // vertex 0 pinned
   detail::Assembler<ShellModel> as;
-  as.build(model, free_index, nf);
+  as.build(model, free_index, nf); // not asked for: no narrow matrix
+  CHECK_FALSE(as.has_narrow());
+  as.build(model, free_index, nf, true);
   REQUIRE(as.has_narrow());
   CHECK(as.narrow().nonZeros() < as.matrix().nonZeros());
   // the narrow pattern holds exactly the pairs of vertices that share a triangle (and each vertex block)
@@ -360,7 +362,7 @@ TEST_CASE("sparsified preconditioner: P >= A without the hinge wing-wing couplin
   for (int d = 0; d < solid.layout().size(); ++d)
     all[static_cast<std::size_t>(d)] = d;
   detail::Assembler<decltype(solid)> sa;
-  sa.build(solid, all, solid.layout().size());
+  sa.build(solid, all, solid.layout().size(), true);
   CHECK_FALSE(sa.has_narrow());
 }
 

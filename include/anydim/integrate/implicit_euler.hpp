@@ -110,7 +110,8 @@ struct IntegratorOptions {
   // An inexact step (reused-factor or sparsified PCG, relative residual reuse_tolerance) may end the
   // Newton solve only after it is re-solved, warm-started, to this relative residual: a truncated CG
   // step is shorter than the Newton step (CG iterates grow in norm), so the loose step would stop
-  // Newton early by the step criterion. 0: no re-solve.
+  // Newton early by the step criterion. The re-solve may take 4 * sparsified_max_iterations CG
+  // iterations; if it falls short, Newton does not stop on that step. 0: no re-solve.
   double inexact_final_tolerance = 1e-4;
   LinearSolverKind linear_solver = LinearSolverKind::cholmod;
   double cg_tolerance = 1e-8;
@@ -356,7 +357,9 @@ private:
   }
 
   void prepare_pattern() {
-    if (!pattern_dirty_ && assembler_.built()) return;
+    if (!pattern_dirty_ && assembler_.built() &&
+        assembler_.narrow_requested() == options_.sparsified_preconditioner)
+      return;
     auto scope = timer_.scope("pattern + symbolic");
     const int n = model_->layout().size();
     std::vector<int> free_index(static_cast<std::size_t>(n), -1);
@@ -366,7 +369,7 @@ private:
         free_index[static_cast<std::size_t>(d)] = static_cast<int>(free_.size());
         free_.push_back(d);
       }
-    assembler_.build(*model_, free_index, static_cast<int>(free_.size()));
+    assembler_.build(*model_, free_index, static_cast<int>(free_.size()), options_.sparsified_preconditioner);
     kn_ = assembler_.matrix();
     // With the sparsified preconditioner A itself is factorised only as a fallback: its symbolic
     // analysis then waits for the first factorisation (SymmetricSolver::factorize analyses lazily).

@@ -48,7 +48,9 @@ public:
   };
 
   /// free_index[d] = index of DOF d among the free DOFs, or -1 when it is fixed (pinned/scripted).
-  void build(const Model& model, const std::vector<int>& free_index, int free_count) {
+  /// narrow: also build the sparsified matrix (narrow()) when the model has weak couplings.
+  void build(const Model& model, const std::vector<int>& free_index, int free_count, bool narrow = false) {
+    narrow_requested_ = narrow;
     free_index_ = free_index;
     free_count_ = free_count;
     const DofLayout& L = model.layout();
@@ -75,11 +77,14 @@ public:
         },
         model.terms());
     build_narrow(model, keys,
-                 any_weak ? pattern_keys(model, free_index, free_count, true) : std::vector<std::int64_t>{});
+                 narrow && any_weak ? pattern_keys(model, free_index, free_count, true)
+                                    : std::vector<std::int64_t>{});
     built_ = true;
   }
 
-  /// True when the model has weak couplings to drop (the narrow matrix is sparser than matrix()).
+  /// Whether the last build() was asked for the narrow matrix.
+  [[nodiscard]] bool narrow_requested() const { return narrow_requested_; }
+  /// True when the narrow matrix was built (asked for, and the model has weak couplings to drop).
   [[nodiscard]] bool has_narrow() const { return has_narrow_; }
   /// The narrow matrix (lower triangle); values set by narrow_values().
   [[nodiscard]] Matrix& narrow() { return narrow_; }
@@ -211,7 +216,6 @@ private:
     narrow_gather_.resize(keys.size());
     for (std::size_t k = 0; k < keys.size(); ++k)
       narrow_gather_[k] = slot(static_cast<int>(keys[k] % n), static_cast<int>(keys[k] / n));
-    dropped_.clear();
     for (int c = 0; c < n; ++c)
       for (int k = matrix_.outerIndexPtr()[c]; k < matrix_.outerIndexPtr()[c + 1]; ++k) {
         const int r = matrix_.innerIndexPtr()[k];
@@ -220,14 +224,16 @@ private:
     build_compensation(model, std::index_sequence_for<Terms...>{});
   }
 
-  // Slot of (r, c) (r >= c) in the narrow matrix, or -1 when the pair is dropped.
-  int narrow_slot(int r, int c) const {
-    const int* inner = narrow_.innerIndexPtr();
-    const int* b = inner + narrow_.outerIndexPtr()[c];
-    const int* e = inner + narrow_.outerIndexPtr()[c + 1];
+  // Value slot of (r, c) (r >= c) in m, or -1 when m's pattern lacks it.
+  static int find_slot(const Matrix& m, int r, int c) {
+    const int* inner = m.innerIndexPtr();
+    const int* b = inner + m.outerIndexPtr()[c];
+    const int* e = inner + m.outerIndexPtr()[c + 1];
     const int* it = std::lower_bound(b, e, r);
     return it == e || *it != r ? -1 : static_cast<int>(it - inner);
   }
+  // Slot of (r, c) in the narrow matrix, or -1 when the pair is dropped.
+  int narrow_slot(int r, int c) const { return find_slot(narrow_, r, c); }
 
   template <std::size_t... I>
   void build_compensation(const Model& model, std::index_sequence<I...>) {
@@ -289,12 +295,9 @@ private:
   }
 
   int slot(int r, int c) const {
-    const int* inner = matrix_.innerIndexPtr();
-    const int* b = inner + matrix_.outerIndexPtr()[c];
-    const int* e = inner + matrix_.outerIndexPtr()[c + 1];
-    const int* it = std::lower_bound(b, e, r);
-    if (it == e || *it != r) raise<error>("Assembler: pattern misses entry (", r, ", ", c, ")");
-    return static_cast<int>(it - inner);
+    const int k = find_slot(matrix_, r, c);
+    if (k < 0) raise<error>("Assembler: pattern misses entry (", r, ", ", c, ")");
+    return k;
   }
 
   template <std::size_t... I>
@@ -387,6 +390,7 @@ private:
   std::array<std::vector<char>, term_count> ok_;
   std::tuple<std::vector<LocalEnergy<Terms::stencil_dofs>>...> buffers_;
   bool built_ = false;
+  bool narrow_requested_ = false;
   bool has_narrow_ = false;
   Matrix narrow_;
   std::vector<int> narrow_gather_;          // narrow entry k = full slot narrow_gather_[k]
