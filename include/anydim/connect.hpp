@@ -3,6 +3,7 @@
 // incremental angles, classification of a tagged mesh and the model builder (thesis ch. 5; DESIGN 1.7).
 #include <anydim/connect/build.hpp>
 #include <anydim/connect/classify.hpp>
+#include <anydim/connect/connection_kinds.hpp>
 #include <anydim/connect/curve_connection.hpp>
 #include <anydim/connect/edge_normal_side.hpp>
 #include <anydim/connect/frame.hpp>

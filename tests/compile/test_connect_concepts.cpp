@@ -75,3 +75,21 @@ static_assert(!point_connection_exists<RodEdgeSide, SolidTetSide>,
 // The builder's fixed term list: 10 point pairs + 5 curve pairs, all energy terms
 static_assert(std::tuple_size_v<ConnectionTerms<>> == 15);
 static_assert(std::tuple_size_v<ConnectionTerms<DirectAngle>> == 15);
+// Kinds by model parts (connect/connection_kinds.hpp): only pairs of sides the parts can produce --
+// rods: RodVertexSide / RodEdgeSide; shells: ShellBoundary / ShellInterior, the two edge-normal
+// sides; solids: SolidTet / ShellInterior (surface one-ring), the two edge-normal sides.
+static_assert(std::tuple_size_v<ConnectionTerms<IncrementalI, connection_kinds_for<MixedParts>>> == 15);
+static_assert(
+    std::tuple_size_v<
+        ConnectionTerms<IncrementalI, connection_kinds_for<ModelParts<RodStretch, StVK<2>, none>>>> == 6 + 5);
+static_assert(std::tuple_size_v<ConnectionTerms<IncrementalI, connection_kinds_for<RodParts>>> ==
+              1); // rod-rod point only
+static_assert(std::tuple_size_v<ConnectionTerms<IncrementalI, connection_kinds_for<ShellParts>>> == 3 + 3);
+static_assert(std::tuple_size_v<ConnectionTerms<IncrementalI, connection_kinds_for<SolidParts>>> == 3 + 3);
+static_assert(!has_connection_kind<connection_kinds_for<ModelParts<RodStretch, StVK<2>, none>>,
+                                   PointKind<SolidTetSide, RodVertexSide>>);
+static_assert(has_connection_kind<connection_kinds_for<ModelParts<RodStretch, StVK<2>, none>>,
+                                  PointKind<ShellInteriorSide, RodVertexSide>>);
+static_assert(std::is_same_v<std::tuple_element_t<0, HardConstraintTerms>,
+                             HardPointConstraint<SolidTetSide, SolidTetSide>>);
+static_assert(std::tuple_size_v<HardConstraintTerms> == 15);

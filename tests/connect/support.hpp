@@ -7,6 +7,7 @@
 // O(1) coordinates have truncation error ~ h^2 |E'''| ~ 1e-12 and round-off ~ eps |E| / h ~ 1e-10
 // relative, so 1e-6 relative agreement leaves four orders of margin for larger third derivatives
 // near the singular sets (frames nearly opposite), while a missing chain-rule term shows as O(1).
+#include <anydim/connect/connection_kinds.hpp>
 #include <anydim/connect/curve_connection.hpp>
 #include <anydim/connect/edge_normal_side.hpp>
 #include <anydim/connect/point_connection.hpp>
@@ -30,6 +31,12 @@ inline Mat3 random_rotation(std::mt19937& rng) {
   Eigen::Quaterniond qr(n(rng), n(rng), n(rng), n(rng));
   return qr.normalized().toRotationMatrix();
 }
+/// Rotates the vertices vs of q rigidly by R about p.
+inline void rotate_about(Eigen::VectorXd& q, const std::vector<int>& vs, const Vec3& p, const Mat3& R) {
+  for (int v : vs)
+    q.segment<3>(3 * v) = p + R * (q.segment<3>(3 * v) - p);
+}
+
 inline Mat3 rotation(const Vec3& axis, double angle) {
   return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
 }

@@ -11,22 +11,7 @@ using namespace anydim::test;
 
 namespace {
 
-template <class A, class B>
-struct PointPair {
-  using side_a = A;
-  using side_b = B;
-};
-template <class A, class B>
-struct CurvePair {
-  using side_a = A;
-  using side_b = B;
-};
-
 /// Rotates the listed vertices (and, for rods, nothing else: theta is set separately) about p.
-void rotate_about(Eigen::VectorXd& q, const std::vector<int>& vs, const Vec3& p, const Mat3& R) {
-  for (int v : vs)
-    q.segment<3>(3 * v) = p + R * (q.segment<3>(3 * v) - p);
-}
 
 /// The rotation-vector derivatives (evaluate, unprojected) against the direct Dual<18> chain rule
 /// (evaluate_reference): both are exact, so they agree to round-off. 1e-10 relative to the largest
@@ -48,13 +33,13 @@ void check_against_reference(const Term& term, const Configuration& c) {
 } // namespace
 
 TEST_CASE_TEMPLATE("point connection: FD gradient and Hessian for every side pair", P,
-                   PointPair<RodVertexSide, RodVertexSide>, PointPair<RodVertexSide, ShellBoundarySide>,
-                   PointPair<RodVertexSide, SolidTetSide>, PointPair<RodVertexSide, ShellInteriorSide>,
-                   PointPair<ShellBoundarySide, ShellBoundarySide>,
-                   PointPair<ShellBoundarySide, SolidTetSide>,
-                   PointPair<ShellBoundarySide, ShellInteriorSide>, PointPair<SolidTetSide, SolidTetSide>,
-                   PointPair<SolidTetSide, ShellInteriorSide>,
-                   PointPair<ShellInteriorSide, ShellInteriorSide>) {
+                   PointKind<RodVertexSide, RodVertexSide>, PointKind<RodVertexSide, ShellBoundarySide>,
+                   PointKind<RodVertexSide, SolidTetSide>, PointKind<RodVertexSide, ShellInteriorSide>,
+                   PointKind<ShellBoundarySide, ShellBoundarySide>,
+                   PointKind<ShellBoundarySide, SolidTetSide>,
+                   PointKind<ShellBoundarySide, ShellInteriorSide>, PointKind<SolidTetSide, SolidTetSide>,
+                   PointKind<SolidTetSide, ShellInteriorSide>,
+                   PointKind<ShellInteriorSide, ShellInteriorSide>) {
   using A = typename P::side_a;
   using B = typename P::side_b;
   for (int policy = 0; policy < 2; ++policy) {
@@ -102,10 +87,10 @@ TEST_CASE_TEMPLATE("point connection: FD gradient and Hessian for every side pai
 }
 
 TEST_CASE_TEMPLATE("curve connection: FD gradient and Hessian for every side pair", P,
-                   CurvePair<RodEdgeSide, ShellBoundaryEdgeSide>, CurvePair<RodEdgeSide, SurfaceEdgeSide>,
-                   CurvePair<ShellBoundaryEdgeSide, ShellBoundaryEdgeSide>,
-                   CurvePair<ShellBoundaryEdgeSide, SurfaceEdgeSide>,
-                   CurvePair<SurfaceEdgeSide, SurfaceEdgeSide>) {
+                   CurveKind<RodEdgeSide, ShellBoundaryEdgeSide>, CurveKind<RodEdgeSide, SurfaceEdgeSide>,
+                   CurveKind<ShellBoundaryEdgeSide, ShellBoundaryEdgeSide>,
+                   CurveKind<ShellBoundaryEdgeSide, SurfaceEdgeSide>,
+                   CurveKind<SurfaceEdgeSide, SurfaceEdgeSide>) {
   using A = typename P::side_a;
   using B = typename P::side_b;
   for (int policy = 0; policy < 2; ++policy) {

@@ -7,26 +7,14 @@
 using namespace anydim;
 using namespace anydim::test;
 
-namespace {
-template <class A, class B>
-struct PointPair {
-  using side_a = A;
-  using side_b = B;
-};
-void rotate_about(Eigen::VectorXd& q, const std::vector<int>& vs, const Vec3& p, const Mat3& R) {
-  for (int v : vs)
-    q.segment<3>(3 * v) = p + R * (q.segment<3>(3 * v) - p);
-}
-} // namespace
-
 TEST_CASE_TEMPLATE("point connection: pure twist has no bending energy, pure bending no twist energy", P,
-                   PointPair<RodVertexSide, RodVertexSide>, PointPair<RodVertexSide, ShellBoundarySide>,
-                   PointPair<RodVertexSide, SolidTetSide>, PointPair<RodVertexSide, ShellInteriorSide>,
-                   PointPair<ShellBoundarySide, ShellBoundarySide>,
-                   PointPair<ShellBoundarySide, SolidTetSide>,
-                   PointPair<ShellBoundarySide, ShellInteriorSide>, PointPair<SolidTetSide, SolidTetSide>,
-                   PointPair<SolidTetSide, ShellInteriorSide>,
-                   PointPair<ShellInteriorSide, ShellInteriorSide>) {
+                   PointKind<RodVertexSide, RodVertexSide>, PointKind<RodVertexSide, ShellBoundarySide>,
+                   PointKind<RodVertexSide, SolidTetSide>, PointKind<RodVertexSide, ShellInteriorSide>,
+                   PointKind<ShellBoundarySide, ShellBoundarySide>,
+                   PointKind<ShellBoundarySide, SolidTetSide>,
+                   PointKind<ShellBoundarySide, ShellInteriorSide>, PointKind<SolidTetSide, SolidTetSide>,
+                   PointKind<SolidTetSide, ShellInteriorSide>,
+                   PointKind<ShellInteriorSide, ShellInteriorSide>) {
   using A = typename P::side_a;
   using B = typename P::side_b;
   // two geometries: B continuing A (axes aligned) and B meeting A at ~70 degrees

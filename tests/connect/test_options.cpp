@@ -21,7 +21,7 @@ using namespace anydim;
 using namespace anydim::test;
 
 namespace {
-Material material(double young, double density) {
+Material plain_material(double young, double density) {
   Material m;
   m.young = young;
   m.density = density;
@@ -41,7 +41,7 @@ struct Probe {
 /// Rod of one edge from p along `dir` merged into `mesh`, one connection with k_t = 1.5, k_b = 2.5.
 Probe probe(SimplicialComplex mesh, const Vec3& p, const Vec3& dir, const ConnectionBuildOptions& opt,
             double alpha) {
-  merge_into(mesh, make_polyline_rod({p, Vec3(p + dir)}, false, {material(1e7, 1000), true}), 1e-9);
+  merge_into(mesh, make_polyline_rod({p, Vec3(p + dir)}, false, {plain_material(1e7, 1000), true}), 1e-9);
   ConnectionList list = classify_connections(mesh);
   REQUIRE(list.connections.size() == 1);
   list.connections[0].settings.twist_stiffness = 1.5;
@@ -96,7 +96,7 @@ void check_energies(const Probe& r, double alpha) {
 } // namespace
 
 TEST_CASE("shell interior vertex: one projected edge or one duplicate energy per ring edge (k / valence)") {
-  const SimplicialComplex shell = make_rectangle_shell(1, 1, 2, 2, {material(1e6, 100), true});
+  const SimplicialComplex shell = make_rectangle_shell(1, 1, 2, 2, {plain_material(1e6, 100), true});
   const Vec3 p(0.5, 0.5, 0.0);
   int centre = -1;
   for (int v = 0; v < shell.vertex_count(); ++v)
@@ -120,8 +120,8 @@ TEST_CASE("shell interior vertex: one projected edge or one duplicate energy per
 }
 
 TEST_CASE("solid surface vertex: penetrated tet or surface one-ring; twisting axis of Fig. 5.7") {
-  const SimplicialComplex box =
-      make_box_solid(Vec3::Zero(), Vec3(1, 1, 0.5), {2, 2, 2}, BoxSplit::six, {material(1e5, 100), true});
+  const SimplicialComplex box = make_box_solid(Vec3::Zero(), Vec3(1, 1, 0.5), {2, 2, 2}, BoxSplit::six,
+                                               {plain_material(1e5, 100), true});
   const Vec3 p(0.5, 0.5, 0.5), dir(0.1, 0.05, 0.3);
   const double alpha = 0.3;
   ConnectionBuildOptions tet, ring, rod_axis;
@@ -146,7 +146,7 @@ TEST_CASE("solid surface vertex: penetrated tet or surface one-ring; twisting ax
 }
 
 TEST_CASE("shell interior vertex with the rod's twisting axis (Fig. 5.7)") {
-  const SimplicialComplex shell = make_rectangle_shell(1, 1, 2, 2, {material(1e6, 100), true});
+  const SimplicialComplex shell = make_rectangle_shell(1, 1, 2, 2, {plain_material(1e6, 100), true});
   const Vec3 p(0.5, 0.5, 0.0), dir(0.1, 0.05, 0.3);
   const double alpha = 0.3;
   ConnectionBuildOptions o;
@@ -156,4 +156,45 @@ TEST_CASE("shell interior vertex with the rod's twisting axis (Fig. 5.7)") {
   CHECK(std::abs(std::abs(r.fa[2].dot(r.fb[2])) - 1.0) < 1e-12);
   CHECK(std::abs(std::abs(r.fa[2].dot(dir.normalized())) - 1.0) < 1e-12);
   check_energies(r, alpha);
+}
+
+// Connection kinds chosen at compile time (connect/connection_kinds.hpp): a model holding only the
+// kind its mesh needs gives the same connection energies as the default model (the same stencils,
+// evaluated by the same term type: equal to round-off, 1e-12 relative), and a model whose kinds
+// exclude the mesh's connection is a typed error naming the connection and its side kinds.
+TEST_CASE("connection kinds: a hand-picked kind list builds the same energies; an excluded kind is an "
+          "input_error") {
+  using RodShell = ModelParts<RodStretch, StVK<2>, none>;
+  SimplicialComplex mesh = make_rectangle_shell(1, 1, 2, 2, {plain_material(1e6, 100), true});
+  merge_into(
+      mesh,
+      make_polyline_rod({Vec3(0.5, 0.5, 0), Vec3(0.6, 0.55, 0.3)}, false, {plain_material(1e7, 1000), true}),
+      1e-9);
+  ConnectionList list = classify_connections(mesh);
+  REQUIRE(list.connections.size() == 1);
+  list.connections[0].settings.twist_stiffness = 1.5;
+  list.connections[0].settings.bending_stiffness = 2.5;
+  using Only = ConnectionKinds<PointKind<ShellInteriorSide, RodVertexSide>>;
+  auto all = build_connected_model<RodShell>(mesh, list);
+  auto only = build_connected_model<RodShell, IncrementalI, Only>(mesh, list);
+  static_assert(std::tuple_size_v<typename decltype(all.model)::terms_type> == 4 + 11);
+  static_assert(std::tuple_size_v<typename decltype(only.model)::terms_type> == 4 + 1);
+  CHECK(only.connection_stencils() == 1);
+  CHECK(all.connection_stencils() == 1);
+  Eigen::VectorXd q = all.model.initial_dofs();
+  q[all.model.layout().angle(0)] += 0.3;
+  q.segment<3>(3 * (mesh.vertex_count() - 1)) += Vec3(0.02, -0.01, 0.0);
+  const double e_all = all.model.energy(q), e_only = only.model.energy(q);
+  CHECK(e_all > 0.0);
+  CHECK(std::abs(e_all - e_only) <= 1e-12 * e_all);
+  using Wrong = ConnectionKinds<PointKind<ShellBoundarySide, RodVertexSide>>;
+  try {
+    (void)build_connected_model<RodShell, IncrementalI, Wrong>(mesh, list);
+    FAIL("an excluded kind was built");
+  } catch (const input_error& e) {
+    const std::string what = e.what();
+    CHECK(what.find("connection 0") != std::string::npos);
+    CHECK(what.find("ShellInteriorSide") != std::string::npos);
+    CHECK(what.find("RodVertexSide") != std::string::npos);
+  }
 }

@@ -37,6 +37,7 @@
 // ConnectionDefaults. Hard connections (settings.hard) get no energy stencils: they become
 // constraint rows in `hard` for the KKT solver (connect/hard_constraint.hpp).
 #include <anydim/connect/classify.hpp>
+#include <anydim/connect/connection_kinds.hpp>
 #include <anydim/connect/curve_connection.hpp>
 #include <anydim/connect/edge_normal_side.hpp>
 #include <anydim/connect/hard_constraint.hpp>
@@ -78,39 +79,27 @@ struct ConnectionBuildOptions {
 };
 
 namespace detail {
-template <class Policy, class V>
-struct point_terms;
-template <class Policy, class... S>
-struct point_terms<Policy, std::variant<S...>> {
-  template <class A>
-  using row = decltype(std::tuple_cat(
-      std::declval<std::conditional_t<(variant_index<A, std::variant<S...>>::value <=
-                                       variant_index<S, std::variant<S...>>::value),
-                                      std::tuple<PointConnection<A, S, Policy>>, std::tuple<>>>()...));
-  using type = decltype(std::tuple_cat(std::declval<row<S>>()...));
+template <class Policy, class K>
+struct connection_term_of;
+template <class Policy, class A, class B>
+struct connection_term_of<Policy, PointKind<A, B>> {
+  using type = PointConnection<A, B, Policy>;
 };
-template <class Policy, class V>
-struct curve_terms;
-template <class Policy, class... S>
-struct curve_terms<Policy, std::variant<S...>> {
-  // rod-rod curve connections cannot occur (two rods never share an edge: it is one rod edge)
-  template <class A, class B>
-  static constexpr bool used =
-      variant_index<A, std::variant<S...>>::value <= variant_index<B, std::variant<S...>>::value &&
-      !(std::is_same_v<A, RodEdgeSide> && std::is_same_v<B, RodEdgeSide>);
-  template <class A>
-  using row = decltype(std::tuple_cat(
-      std::declval<
-          std::conditional_t<used<A, S>, std::tuple<CurveConnection<A, S, Policy>>, std::tuple<>>>()...));
-  using type = decltype(std::tuple_cat(std::declval<row<S>>()...));
+template <class Policy, class A, class B>
+struct connection_term_of<Policy, CurveKind<A, B>> {
+  using type = CurveConnection<A, B, Policy>;
+};
+template <class Policy, class Kinds>
+struct connection_terms_of;
+template <class Policy, class... K>
+struct connection_terms_of<Policy, ConnectionKinds<K...>> {
+  using type = std::tuple<typename connection_term_of<Policy, K>::type...>;
 };
 } // namespace detail
 
-/// The fixed list of connection energy terms (10 point + 5 curve pair types) for an angle policy.
-template <AnglePolicy Policy = IncrementalI>
-using ConnectionTerms =
-    decltype(std::tuple_cat(std::declval<typename detail::point_terms<Policy, PointSideVariant>::type>(),
-                            std::declval<typename detail::curve_terms<Policy, CurveSideVariant>::type>()));
+/// The connection energy terms of the kinds `Kinds` (default: all 10 point + 5 curve pair types).
+template <AnglePolicy Policy = IncrementalI, class Kinds = AllConnectionKinds>
+using ConnectionTerms = typename detail::connection_terms_of<Policy, Kinds>::type;
 
 /// The model with the connection terms appended (the integrator sums them like any other term).
 template <EnergyTerm... T, EnergyTerm... C>
@@ -297,12 +286,23 @@ SimplexSide<K> anchored_side(const SimplicialComplex& c, int v, const std::vecto
 /// Hard connections (settings.hard) go to `hard` (one constraint per side pair: the first side of
 /// each duplicate list, since duplicates would make the constraints redundant); without `hard` they
 /// raise input_error.
-template <AnglePolicy Policy = IncrementalI>
-ConnectionTerms<Policy> build_connections(const SimplicialComplex& mesh, const ConnectionList& list,
-                                          const MeshScene& ms, const Configuration& rest,
-                                          const ConnectionBuildOptions& opt = {},
-                                          HardConstraintTerms* hard = nullptr) {
-  ConnectionTerms<Policy> terms;
+template <AnglePolicy Policy = IncrementalI, class Kinds = AllConnectionKinds>
+ConnectionTerms<Policy, Kinds> build_connections(const SimplicialComplex& mesh, const ConnectionList& list,
+                                                 const MeshScene& ms, const Configuration& rest,
+                                                 const ConnectionBuildOptions& opt = {},
+                                                 HardConstraintTerms* hard = nullptr) {
+  ConnectionTerms<Policy, Kinds> terms;
+  // adds a stencil to the term of kind Kind<A, B> (A <= B in kind order), or names the connection
+  // whose kind the model's Kinds exclude
+  auto add_stencil = [&]<class Kind>(const auto& a, const auto& b, const auto& settings, int id) {
+    using A = typename Kind::side_a;
+    using B = typename Kind::side_b;
+    if constexpr (has_connection_kind<Kinds, Kind>)
+      std::get<typename detail::connection_term_of<Policy, Kind>::type>(terms).add(a, b, rest, settings, id);
+    else
+      raise<input_error>("build_connections: connection ", id, " joins a ", side_kind_name<A>(), " and a ",
+                         side_kind_name<B>(), ", a kind the model's ConnectionKinds exclude");
+  };
   if (hard) std::apply([&](auto&... t) { ((t = std::decay_t<decltype(t)>(rest.layout())), ...); }, *hard);
   for_each_connection_term(terms, [&](auto& t) { t = std::decay_t<decltype(t)>(rest.layout()); });
   const MeshComponents& mc = list.components;
@@ -519,9 +519,9 @@ ConnectionTerms<Policy> build_connections(const SimplicialComplex& mesh, const C
                 using B = std::decay_t<decltype(b)>;
                 if constexpr (detail::variant_index<A, PointSideVariant>::value <=
                               detail::variant_index<B, PointSideVariant>::value)
-                  std::get<PointConnection<A, B, Policy>>(terms).add(a, b, rest, ps, cn.id);
+                  add_stencil.template operator()<PointKind<A, B>>(a, b, ps, cn.id);
                 else
-                  std::get<PointConnection<B, A, Policy>>(terms).add(b, a, rest, ps, cn.id);
+                  add_stencil.template operator()<PointKind<B, A>>(b, a, ps, cn.id);
               },
               wa.side, wb.side);
         }
@@ -560,9 +560,9 @@ ConnectionTerms<Policy> build_connections(const SimplicialComplex& mesh, const C
                                        " joins two rods along an edge");
                   else if constexpr (detail::variant_index<A, CurveSideVariant>::value <=
                                      detail::variant_index<B, CurveSideVariant>::value)
-                    std::get<CurveConnection<A, B, Policy>>(terms).add(a, b, rest, cs, cn.id);
+                    add_stencil.template operator()<CurveKind<A, B>>(a, b, cs, cn.id);
                   else
-                    std::get<CurveConnection<B, A, Policy>>(terms).add(b, a, rest, cs, cn.id);
+                    add_stencil.template operator()<CurveKind<B, A>>(b, a, cs, cn.id);
                 },
                 wa.side, wb.side);
           }
@@ -575,14 +575,18 @@ ConnectionTerms<Policy> build_connections(const SimplicialComplex& mesh, const C
 /// All three model parts (rod stretching + DER, membrane + hinges, StVK solids).
 using MixedParts = ModelParts<>;
 
-template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI>
-using connected_model_type =
-    decltype(with_connections(std::declval<model_type<Parts>>(), std::declval<ConnectionTerms<Policy>>()));
+template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI,
+          class Kinds = connection_kinds_for<Parts>>
+using connected_model_type = decltype(with_connections(std::declval<model_type<Parts>>(),
+                                                       std::declval<ConnectionTerms<Policy, Kinds>>()));
 
-/// A model built from a tagged mesh with its connections.
-template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI>
+/// A model built from a tagged mesh with its connections; Kinds lists the connection kinds it can
+/// hold (connect/connection_kinds.hpp; default: every kind the parts can produce).
+template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI,
+          class Kinds = connection_kinds_for<Parts>>
 struct ConnectedModel {
-  connected_model_type<Parts, Policy> model;
+  using kinds = Kinds;
+  connected_model_type<Parts, Policy, Kinds> model;
   ConnectionList connections;
   MeshScene scene;
   HardConstraintTerms hard; // constraints of the hard connections (solve_static_hard)
@@ -591,7 +595,7 @@ struct ConnectedModel {
   template <class F>
   void for_each_connection(F&& f) {
     constexpr std::size_t base = std::tuple_size_v<typename model_type<Parts>::terms_type>;
-    constexpr std::size_t n = std::tuple_size_v<ConnectionTerms<Policy>>;
+    constexpr std::size_t n = std::tuple_size_v<ConnectionTerms<Policy, Kinds>>;
     [&]<std::size_t... I>(std::index_sequence<I...>) {
       (f(model.template term<base + I>()), ...);
     }
@@ -608,30 +612,33 @@ struct ConnectedModel {
 /// Builds the model of a tagged mesh and its connections from an (edited) classification;
 /// `edit(ElasticScene&)` may change the converted scene first (e.g. a shell's bending scale, rod
 /// material normals) -- it must keep the scene's vertices, rods and elements.
-template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI, class Edit>
-ConnectedModel<Parts, Policy> build_connected_model(const SimplicialComplex& mesh, ConnectionList list,
-                                                    const ConnectionBuildOptions& opt, Edit&& edit) {
+template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI,
+          class Kinds = connection_kinds_for<Parts>, class Edit>
+ConnectedModel<Parts, Policy, Kinds> build_connected_model(const SimplicialComplex& mesh, ConnectionList list,
+                                                           const ConnectionBuildOptions& opt, Edit&& edit) {
   MeshScene ms = mesh_scene(mesh, list.components);
   edit(ms.scene);
   auto base = build_model<Parts>(ms.scene);
   const Eigen::VectorXd q0 = base.initial_dofs();
   const Configuration rest = base.configuration(q0);
   HardConstraintTerms hard;
-  auto terms = build_connections<Policy>(mesh, list, ms, rest, opt, &hard);
+  auto terms = build_connections<Policy, Kinds>(mesh, list, ms, rest, opt, &hard);
   return {with_connections(std::move(base), std::move(terms)), std::move(list), std::move(ms),
           std::move(hard)};
 }
 /// Builds the model of a tagged mesh and its connections from an (edited) classification.
-template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI>
-ConnectedModel<Parts, Policy> build_connected_model(const SimplicialComplex& mesh, ConnectionList list,
-                                                    const ConnectionBuildOptions& opt = {}) {
-  return build_connected_model<Parts, Policy>(mesh, std::move(list), opt, [](ElasticScene&) {});
+template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI,
+          class Kinds = connection_kinds_for<Parts>>
+ConnectedModel<Parts, Policy, Kinds> build_connected_model(const SimplicialComplex& mesh, ConnectionList list,
+                                                           const ConnectionBuildOptions& opt = {}) {
+  return build_connected_model<Parts, Policy, Kinds>(mesh, std::move(list), opt, [](ElasticScene&) {});
 }
 /// Classifies the mesh's connections and builds the model with the default settings.
-template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI>
-ConnectedModel<Parts, Policy> build_connected_model(const SimplicialComplex& mesh,
-                                                    const ConnectionBuildOptions& opt = {}) {
-  return build_connected_model<Parts, Policy>(mesh, classify_connections(mesh), opt);
+template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI,
+          class Kinds = connection_kinds_for<Parts>>
+ConnectedModel<Parts, Policy, Kinds> build_connected_model(const SimplicialComplex& mesh,
+                                                           const ConnectionBuildOptions& opt = {}) {
+  return build_connected_model<Parts, Policy, Kinds>(mesh, classify_connections(mesh), opt);
 }
 
 } // namespace anydim

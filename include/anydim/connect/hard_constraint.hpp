@@ -25,6 +25,7 @@
 // sum_k lambda_k Hess C_k from the same dual numbers), so the iteration converges quadratically.
 // Time stepping: HardConstraintSet hands the same rows to ImplicitEuler::set_constraints, whose
 // Newton solves the same KKT system with the incremental potential in place of E - f.x.
+#include <anydim/connect/connection_kinds.hpp>
 #include <anydim/connect/detail/two_sided.hpp>
 #include <anydim/connect/frame.hpp>
 #include <anydim/connect/side_concepts.hpp>
@@ -32,11 +33,11 @@
 #include <anydim/core/errors.hpp>
 #include <anydim/elastic/energy_concepts.hpp>
 #include <anydim/integrate/constraints.hpp>
+#include <anydim/integrate/detail/kkt_lu.hpp>
 
 #include <algorithm>
 #include <array>
 #include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
 #include <vector>
 
 namespace anydim {
@@ -205,50 +206,34 @@ private:
 };
 
 namespace detail {
-template <class V>
-struct hard_terms;
-template <class... S>
-struct hard_point_terms {
-  template <class A>
-  using row = decltype(std::tuple_cat(
-      std::declval<std::conditional_t<(variant_index<A, std::variant<S...>>::value <=
-                                       variant_index<S, std::variant<S...>>::value),
-                                      std::tuple<HardPointConstraint<A, S>>, std::tuple<>>>()...));
-  using type = decltype(std::tuple_cat(std::declval<row<S>>()...));
+template <class K>
+struct hard_term_of;
+template <class A, class B>
+struct hard_term_of<PointKind<A, B>> {
+  using type = HardPointConstraint<A, B>;
 };
-template <class... S>
-struct hard_curve_terms {
-  template <class A, class B>
-  static constexpr bool used =
-      variant_index<A, std::variant<S...>>::value <= variant_index<B, std::variant<S...>>::value &&
-      !(std::is_same_v<A, RodEdgeSide> && std::is_same_v<B, RodEdgeSide>);
-  template <class A>
-  using row = decltype(std::tuple_cat(
-      std::declval<
-          std::conditional_t<used<A, S>, std::tuple<HardCurveConstraint<A, S>>, std::tuple<>>>()...));
-  using type = decltype(std::tuple_cat(std::declval<row<S>>()...));
+template <class A, class B>
+struct hard_term_of<CurveKind<A, B>> {
+  using type = HardCurveConstraint<A, B>;
 };
-template <class V>
-struct hard_point_of;
-template <class... S>
-struct hard_point_of<std::variant<S...>> {
-  using type = typename hard_point_terms<S...>::type;
-};
-template <class V>
-struct hard_curve_of;
-template <class... S>
-struct hard_curve_of<std::variant<S...>> {
-  using type = typename hard_curve_terms<S...>::type;
+template <class Kinds>
+struct hard_terms_of;
+template <class... K>
+struct hard_terms_of<ConnectionKinds<K...>> {
+  using type = std::tuple<typename hard_term_of<K>::type...>;
 };
 } // namespace detail
 
-/// The hard constraint terms for every side pair the builder makes (same pairs as ConnectionTerms).
-using HardConstraintTerms =
-    decltype(std::tuple_cat(std::declval<typename detail::hard_point_of<PointSideVariant>::type>(),
-                            std::declval<typename detail::hard_curve_of<CurveSideVariant>::type>()));
+/// The hard constraint terms for every side pair the builder makes (AllConnectionKinds).
+using HardConstraintTerms = typename detail::hard_terms_of<AllConnectionKinds>::type;
+
+// The functions over HardConstraintTerms below are templates over the tuple's element types (always
+// HardConstraintTerms' own): a TU that includes this header without using hard connections
+// instantiates none of the constraint stencils (they were ~40 % of a rod + shell scene's TU).
 
 /// Number of constraint rows of a HardConstraintTerms tuple.
-inline int constraint_rows(const HardConstraintTerms& hard) {
+template <class... H>
+int constraint_rows(const std::tuple<H...>& hard) {
   int m = 0;
   std::apply(
       [&](const auto&... t) { ((m += static_cast<int>(t.size()) * std::decay_t<decltype(t)>::rows), ...); },
@@ -257,8 +242,8 @@ inline int constraint_rows(const HardConstraintTerms& hard) {
 }
 
 /// Calls f(term, i, row) for every stencil i of every hard term; row is its first constraint row.
-template <class F>
-void for_each_hard_stencil(const HardConstraintTerms& hard, F&& f) {
+template <class F, class... H>
+void for_each_hard_stencil(const std::tuple<H...>& hard, F&& f) {
   int row = 0;
   std::apply(
       [&](const auto&... t) {
@@ -275,8 +260,9 @@ void for_each_hard_stencil(const HardConstraintTerms& hard, F&& f) {
 }
 
 /// Constraint values C (m) and sparse Jacobian J (m x layout.size()) of every hard term at c.
-inline bool evaluate_constraints(const HardConstraintTerms& hard, const Configuration& c, Eigen::VectorXd& C,
-                                 Eigen::SparseMatrix<double>& J) {
+template <class... H>
+bool evaluate_constraints(const std::tuple<H...>& hard, const Configuration& c, Eigen::VectorXd& C,
+                          Eigen::SparseMatrix<double>& J) {
   C.resize(constraint_rows(hard));
   std::vector<Eigen::Triplet<double>> trip;
   bool ok = true;
@@ -299,8 +285,9 @@ inline bool evaluate_constraints(const HardConstraintTerms& hard, const Configur
 
 /// Appends the triplets (global DOFs) of sum_k lambda_k Hess C_k at c, the constraints' part of the
 /// Lagrangian Hessian (exact, unprojected). lambda has constraint_rows(hard) entries.
-inline bool constraint_hessian(const HardConstraintTerms& hard, const Configuration& c,
-                               const Eigen::VectorXd& lambda, std::vector<Eigen::Triplet<double>>& out) {
+template <class... H>
+bool constraint_hessian(const std::tuple<H...>& hard, const Configuration& c, const Eigen::VectorXd& lambda,
+                        std::vector<Eigen::Triplet<double>>& out) {
   bool ok = true;
   for_each_hard_stencil(hard, [&](const auto& term, std::size_t i, int row) {
     using T = std::decay_t<decltype(term)>;
@@ -331,6 +318,10 @@ public:
   bool lagrangian_hessian(const Eigen::VectorXd& x, const Eigen::VectorXd& lambda,
                           std::vector<Eigen::Triplet<double>>& out) const override {
     return constraint_hessian(*hard_, model_->configuration(x), lambda, out);
+  }
+  bool solve_kkt(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& rhs,
+                 Eigen::VectorXd& step) const override {
+    return detail::solve_kkt_lu(K, rhs, step);
   }
 
 private:
@@ -398,11 +389,9 @@ HardSolveReport solve_static_hard(const Model& model, const HardConstraintTerms&
     Eigen::SparseMatrix<double> K(nf + m, nf + m);
     K.setFromTriplets(trip.begin(), trip.end());
     K.makeCompressed();
-    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-    lu.compute(K);
-    if (lu.info() != Eigen::Success)
+    Eigen::VectorXd step;
+    if (!detail::solve_kkt_lu(K, Eigen::VectorXd(-r), step))
       raise<solver_error>("solve_static_hard: the KKT matrix is singular (redundant constraints?)");
-    const Eigen::VectorXd step = lu.solve(-r);
     // Line search on the l1 exact-penalty merit (Nocedal & Wright, Numerical Optimization, 2nd ed.,
     // §18.3 and Theorem 18.2)  phi(x) = E(x) - f.x + mu ||C(x)||_1,  mu > ||lambda||_inf.
     // The KKT residual norm is a poor merit here: a stiff stretching mode makes the linearised

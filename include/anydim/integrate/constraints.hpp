@@ -21,6 +21,11 @@ public:
   /// Appends the triplets (global DOF indices) of sum_k lambda_k Hess C_k(x); false where undefined.
   virtual bool lagrangian_hessian(const Eigen::VectorXd& x, const Eigen::VectorXd& lambda,
                                   std::vector<Eigen::Triplet<double>>& out) const = 0;
+  /// Solves the KKT system K step = rhs (symmetric indefinite: the free DOFs, then the constraint
+  /// rows); false when K is singular. The constraint set owns the indefinite solver, so an integrator
+  /// without constraints instantiates none (detail::solve_kkt_lu is the shipped one).
+  virtual bool solve_kkt(const Eigen::SparseMatrix<double>& K, const Eigen::VectorXd& rhs,
+                         Eigen::VectorXd& step) const = 0;
 };
 
 namespace detail {

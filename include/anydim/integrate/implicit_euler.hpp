@@ -29,8 +29,6 @@
 #include <anydim/integrate/detail/assembly.hpp>
 #include <anydim/integrate/linear_solver.hpp>
 
-#include <Eigen/SparseLU>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -807,21 +805,17 @@ private:
       rhs.tail(m) = -C;
       rep.residuals.push_back(rhs.norm());
       const double t0 = now();
-      Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+      Eigen::VectorXd step;
+      bool solved = false;
       {
         auto s = timer_.scope("factorize (KKT)");
-        lu.compute(K);
+        solved = constraints_->solve_kkt(K, rhs, step);
       }
       ++rep.factorizations;
-      if (lu.info() != Eigen::Success) {
-        why = "the KKT matrix is singular (redundant or conflicting constraints?)";
-        return false;
-      }
-      const Eigen::VectorXd step = lu.solve(rhs);
       rep.linear_seconds += now() - t0;
       ++rep.linear_iterations;
-      if (!step.allFinite()) {
-        why = "the KKT solve produced a non-finite step";
+      if (!solved) {
+        why = "the KKT matrix is singular (redundant or conflicting constraints?) or its solve is not finite";
         return false;
       }
       const double snorm = step_measure(step.head(nf));

@@ -23,31 +23,8 @@
 #include <array>
 #include <cstddef>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 namespace anydim::detail {
-
-/// PSD projection of a connection stencil's Hessian (elastic/projection.hpp's rule). Large stencils
-/// (vertex-normal rings: up to 51 DOFs) go through a dynamic-size eigensolver: the same arithmetic
-/// without instantiating a fixed-size solver per stencil size.
-template <int N>
-void project_stencil_hessian(Eigen::Matrix<double, N, N>& H, HessianProjection mode) {
-  if constexpr (N <= 24) {
-    project_psd<N>(H, mode);
-  } else {
-    if (mode == HessianProjection::none) return;
-    Eigen::MatrixXd Hd = H;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hd);
-    Eigen::VectorXd lambda = es.eigenvalues();
-    bool changed = false;
-    for (int i = 0; i < lambda.size(); ++i)
-      if (lambda[i] < 0.0) {
-        lambda[i] = mode == HessianProjection::clamp ? 0.0 : -lambda[i];
-        changed = true;
-      }
-    if (changed) H = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
-  }
-}
 
 template <Side S>
 inline constexpr int side_dofs = 3 * S::vertex_slots + S::angle_slots;
@@ -177,7 +154,7 @@ struct TwoSided {
     static constexpr std::array<int, pb> map_b = local_map<pb, &local_b>();
     frame_pair_derivatives<dofs, pa, pb>(dual_frame(a, ia, frames, sa), dual_frame(b, ib, frames, sb), map_a,
                                          map_b, energy, req.hessian(), out.value, out.gradient, out.hessian);
-    if (req.hessian()) project_stencil_hessian(out.hessian, req.projection);
+    if (req.hessian()) project_psd(out.hessian, req.projection); // any size: one dynamic eigensolver
     return std::isfinite(out.value) && out.gradient.allFinite() &&
            (!req.hessian() || out.hessian.allFinite());
   }
