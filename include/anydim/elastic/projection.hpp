@@ -11,30 +11,44 @@ namespace anydim {
 
 enum class HessianProjection { none, clamp, absolute };
 
-/// Projects the symmetric matrix H in place through its symmetric eigendecomposition.
-template <int N>
-void project_psd(Eigen::Matrix<double, N, N>& H, HessianProjection mode) {
-  if (mode == HessianProjection::none) return;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> es(H);
-  auto lambda = es.eigenvalues();
+namespace detail {
+/// The eigenvalue rule on a symmetric matrix of any size through ONE eigensolver type
+/// (SelfAdjointEigenSolver<MatrixXd> with per-thread storage reused across calls: no allocation once
+/// warm), whatever the stencil sizes of a scene: one instantiation instead of one per size. A
+/// template, so a TU that never projects instantiates nothing. True when an eigenvalue was negative
+/// (H changed).
+template <int = 0>
+bool project_psd_dynamic(Eigen::Ref<Eigen::MatrixXd> H, HessianProjection mode) {
+  if (mode == HessianProjection::none) return false;
+  thread_local Eigen::MatrixXd A;
+  thread_local Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es;
+  thread_local Eigen::VectorXd lambda;
+  A = H;
+  es.compute(A);
+  lambda = es.eigenvalues();
   bool changed = false;
-  for (int i = 0; i < lambda.size(); ++i) {
+  for (Eigen::Index i = 0; i < lambda.size(); ++i)
     if (lambda[i] < 0.0) {
       lambda[i] = (mode == HessianProjection::clamp) ? 0.0 : -lambda[i];
       changed = true;
     }
-  }
-  if (changed) H = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+  if (changed) H.noalias() = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+  return changed;
+}
+} // namespace detail
+
+/// Projects the symmetric matrix H in place through its symmetric eigendecomposition: negative
+/// eigenvalues become 0 (`clamp`) or their magnitude (`absolute`).
+template <int N>
+void project_psd(Eigen::Matrix<double, N, N>& H, HessianProjection mode) {
+  detail::project_psd_dynamic(H, mode);
 }
 
 /// Same result as project_psd<3P> for the Hessian of a translation-invariant energy of P points
 /// (H annihilates the three rigid translations), at the cost of a (3P - 3)-dimensional eigenproblem:
 /// with the orthonormal Helmert basis W (P x (P-1), columns orthogonal to (1, ..., 1)) and
 /// Q = W (x) I_3, H = Q (Q^T H Q) Q^T exactly, and the translations are eigenvectors of eigenvalue 0,
-/// which neither clamp nor absolute changes. For the 12 x 12 hinge Hessian a 9 x 9 eigenproblem
-/// (about 2.4x fewer flops in theory; measured 1.1-1.2x faster on the 9104 hinges of the
-/// umbrella-sized shell, the eigenvalue iteration dominating). The caller guarantees translation
-/// invariance.
+/// which neither clamp nor absolute changes. The caller guarantees translation invariance.
 template <int P>
 void project_psd_translation_invariant(Eigen::Matrix<double, 3 * P, 3 * P>& H, HessianProjection mode) {
   static_assert(P >= 2);
@@ -51,18 +65,8 @@ void project_psd_translation_invariant(Eigen::Matrix<double, 3 * P, 3 * P>& H, H
     }
     return q;
   }();
-  const Eigen::Matrix<double, R, R> Hr = Q.transpose() * H * Q;
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, R, R>> es(Hr);
-  auto lambda = es.eigenvalues();
-  bool changed = false;
-  for (int i = 0; i < R; ++i)
-    if (lambda[i] < 0.0) {
-      lambda[i] = (mode == HessianProjection::clamp) ? 0.0 : -lambda[i];
-      changed = true;
-    }
-  if (!changed) return;
-  const Eigen::Matrix<double, 3 * P, R> V = Q * es.eigenvectors();
-  H = V * lambda.asDiagonal() * V.transpose();
+  Eigen::Matrix<double, R, R> Hr = Q.transpose() * H * Q;
+  if (detail::project_psd_dynamic(Hr, mode)) H.noalias() = Q * Hr * Q.transpose();
 }
 
 inline const char* to_string(HessianProjection p) {
