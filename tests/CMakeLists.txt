@@ -1,4 +1,5 @@
 find_package(doctest 2.4 REQUIRED CONFIG)
+option(ANYDIM_UNITY_TESTS "Compile each module's test files as one translation unit" ON)
 
 add_library(anydim_doctest_main OBJECT doctest_main.cpp)
 target_link_libraries(anydim_doctest_main PUBLIC doctest::doctest anydim_all)
@@ -11,6 +12,9 @@ foreach(_m ${_entries})
     file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_m}/*.cpp)
     if(_srcs)
       add_executable(test_${_m} ${_srcs})
+      # One TU per module (CMake unity build): a module's test files instantiate the same models,
+      # solvers and integrators, which a TU per file compiled once per file (issue: compile cost).
+      set_target_properties(test_${_m} PROPERTIES UNITY_BUILD ${ANYDIM_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
       target_link_libraries(test_${_m} PRIVATE anydim_doctest_main)
       target_compile_definitions(test_${_m} PRIVATE ANYDIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
       anydim_strict(test_${_m})

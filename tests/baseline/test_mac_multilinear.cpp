@@ -4,16 +4,11 @@
 
 #include <doctest/doctest.h>
 
+#include "../support/dim.hpp"
 #include <random>
 
 using namespace anydim;
-
-namespace {
-template <int D>
-struct Dim {
-  static constexpr int value = D;
-};
-} // namespace
+using anydim::test::Dim;
 
 TEST_CASE_TEMPLATE("MacMultilinear reproduces affine fields and clamps outside the samples", T, Dim<2>,
                    Dim<3>) {

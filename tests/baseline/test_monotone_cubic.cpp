@@ -6,16 +6,13 @@
 
 #include <doctest/doctest.h>
 
+#include "../support/dim.hpp"
 #include <random>
 
 using namespace anydim;
+using anydim::test::Dim;
 
 namespace {
-template <int D>
-struct Dim {
-  static constexpr int value = D;
-};
-
 template <int D>
 Lattice<D> test_lattice(int n = 6, double h = 0.125) {
   IVec<D> c{};

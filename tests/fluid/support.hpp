@@ -2,15 +2,11 @@
 // Shared helpers of the fluid tests.
 #include <anydim/grid/lattice.hpp>
 
+#include "../support/dim.hpp"
 #include <cmath>
 #include <vector>
 
 namespace anydim::test {
-
-template <int D>
-struct Dim {
-  static constexpr int value = D;
-};
 
 template <int D>
 Lattice<D> box_lattice(int n, double width = 1.0) {

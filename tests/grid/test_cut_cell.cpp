@@ -6,17 +6,15 @@
 
 #include <doctest/doctest.h>
 
+#include "../support/dim.hpp"
 #include <cmath>
 #include <numbers>
 #include <random>
 
 using namespace anydim;
+using anydim::test::Dim;
 
 namespace {
-template <int D>
-struct Dim {
-  static constexpr int value = D;
-};
 template <int D>
 Lattice<D> unit_box(int n) {
   IVec<D> c{};

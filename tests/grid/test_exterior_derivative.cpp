@@ -3,16 +3,13 @@
 
 #include <doctest/doctest.h>
 
+#include "../support/dim.hpp"
 #include <random>
 
 using namespace anydim;
+using anydim::test::Dim;
 
 namespace {
-template <int D>
-struct Dim {
-  static constexpr int value = D;
-};
-
 template <int D, int K>
 Form<D, K> random_form(const Lattice<D>& lat, unsigned seed) {
   Form<D, K> w(lat);
@@ -26,7 +23,8 @@ Form<D, K> random_form(const Lattice<D>& lat, unsigned seed) {
 template <int D>
 Lattice<D> test_lattice() {
   IVec<D> n{};
-  for (int a = 0; a < D; ++a) n[a] = 5 + 2 * a;
+  for (int a = 0; a < D; ++a)
+    n[a] = 5 + 2 * a;
   Vec<D> o = Vec<D>::Constant(-0.3);
   return Lattice<D>(n, 0.1, o);
 }
@@ -52,7 +50,8 @@ TEST_CASE_TEMPLATE("d on 0-cochains is the finite-difference gradient", T, Dim<2
   NodeField<D> phi(lat);
   // A linear function: its edge differences are exactly g_a * h (up to round-off).
   Vec<D> g;
-  for (int a = 0; a < D; ++a) g[a] = 1.0 + a;
+  for (int a = 0; a < D; ++a)
+    g[a] = 1.0 + a;
   phi[0].for_each([&](const IVec<D>& i) { phi[0](i) = g.dot(lat.center(0, i)); });
   const auto dphi = d(phi);
   for (int a = 0; a < D; ++a) {
@@ -61,7 +60,8 @@ TEST_CASE_TEMPLATE("d on 0-cochains is the finite-difference gradient", T, Dim<2
   }
 }
 
-TEST_CASE_TEMPLATE("divergence of face velocities matches eq. 9.8 and curl is divergence free", T, Dim<2>, Dim<3>) {
+TEST_CASE_TEMPLATE("divergence of face velocities matches eq. 9.8 and curl is divergence free", T, Dim<2>,
+                   Dim<3>) {
   constexpr int D = T::value;
   const auto lat = test_lattice<D>();
   FaceField<D> u(lat);
@@ -96,8 +96,10 @@ TEST_CASE("2D discrete curl is (dpsi/dy, -dpsi/dx) (eq. 11.3)") {
     psi[0](i) = 2.0 * x[0] - 3.0 * x[1];
   });
   const auto u = discrete_curl(psi);
-  normal_component(u, 0).for_each([&](const IVec<2>& i) { CHECK(normal_component(u, 0)(i) == doctest::Approx(-3.0)); });
-  normal_component(u, 1).for_each([&](const IVec<2>& i) { CHECK(normal_component(u, 1)(i) == doctest::Approx(-2.0)); });
+  normal_component(u, 0).for_each(
+      [&](const IVec<2>& i) { CHECK(normal_component(u, 0)(i) == doctest::Approx(-3.0)); });
+  normal_component(u, 1).for_each(
+      [&](const IVec<2>& i) { CHECK(normal_component(u, 1)(i) == doctest::Approx(-2.0)); });
 }
 
 TEST_CASE("3D discrete curl of psi = (0, 0, x*y-ish linear) matches the analytic curl (eq. 12.3)") {
@@ -110,9 +112,12 @@ TEST_CASE("3D discrete curl of psi = (0, 0, x*y-ish linear) matches the analytic
     pz(i) = 2 * x[0] - x[1];
   });
   const auto u = discrete_curl(psi);
-  normal_component(u, 0).for_each([&](const IVec<3>& i) { CHECK(normal_component(u, 0)(i) == doctest::Approx(-1.0)); });
-  normal_component(u, 1).for_each([&](const IVec<3>& i) { CHECK(normal_component(u, 1)(i) == doctest::Approx(-2.0)); });
-  normal_component(u, 2).for_each([&](const IVec<3>& i) { CHECK(normal_component(u, 2)(i) == doctest::Approx(0.0)); });
+  normal_component(u, 0).for_each(
+      [&](const IVec<3>& i) { CHECK(normal_component(u, 0)(i) == doctest::Approx(-1.0)); });
+  normal_component(u, 1).for_each(
+      [&](const IVec<3>& i) { CHECK(normal_component(u, 1)(i) == doctest::Approx(-2.0)); });
+  normal_component(u, 2).for_each(
+      [&](const IVec<3>& i) { CHECK(normal_component(u, 2)(i) == doctest::Approx(0.0)); });
 }
 
 TEST_CASE("Lattice index spaces, centres and bad input") {

@@ -6,17 +6,15 @@
 
 #include <Eigen/Geometry>
 
+#include "../support/dim.hpp"
 #include <cmath>
 #include <limits>
 #include <random>
 
 using namespace anydim;
+using anydim::test::Dim;
 
 namespace {
-template <int D>
-struct Dim {
-  static constexpr int value = D;
-};
 template <int D>
 struct NanSdf {
   static constexpr int dimension = D;

@@ -9,7 +9,7 @@
 using namespace anydim;
 
 namespace {
-Material named(const char* n, double young) {
+Material merge_material(const char* n, double young) {
   Material m;
   m.name = n;
   m.young = young;
@@ -20,14 +20,14 @@ Material named(const char* n, double young) {
 TEST_CASE("rod on a shell vertex + rod along the shell boundary + shell on a tet box face") {
   // solid: unit cube, 2 x 2 x 2 cubes (vertices at 0, 0.5, 1); Kuhn split: the top-face diagonals
   // run (i, j) -> (i+1, j+1), as in make_rectangle_shell, so the shell lies on tet faces exactly.
-  auto scene =
-      make_box_solid(Vec3(0, 0, 0), Vec3(1, 1, 1), {2, 2, 2}, BoxSplit::six, {named("rubber", 1e5), true});
-  auto shell = make_rectangle_shell(1, 1, 2, 2, {named("cloth", 1e6), true});
+  auto scene = make_box_solid(Vec3(0, 0, 0), Vec3(1, 1, 1), {2, 2, 2}, BoxSplit::six,
+                              {merge_material("rubber", 1e5), true});
+  auto shell = make_rectangle_shell(1, 1, 2, 2, {merge_material("cloth", 1e6), true});
   transform_vertices(shell, [](const Vec3& x) { return Vec3(x + Vec3(0, 0, 1)); });
   auto rod_up = make_polyline_rod({Vec3(0.5, 0.5, 1), Vec3(0.5, 0.5, 1.5), Vec3(0.5, 0.5, 2)}, false,
-                                  {named("spring", 1e7), true});
-  auto rod_rim =
-      make_polyline_rod({Vec3(0, 0, 1), Vec3(0.5, 0, 1), Vec3(1, 0, 1)}, false, {named("rim", 1e8), true});
+                                  {merge_material("spring", 1e7), true});
+  auto rod_rim = make_polyline_rod({Vec3(0, 0, 1), Vec3(0.5, 0, 1), Vec3(1, 0, 1)}, false,
+                                   {merge_material("rim", 1e8), true});
 
   const int v0 = scene.vertex_count(), e0 = scene.count<1>(), f0 = scene.count<2>();
   const auto smap = merge_into(scene, shell, 1e-9);
@@ -97,8 +97,8 @@ TEST_CASE("rod on a shell vertex + rod along the shell boundary + shell on a tet
 }
 
 TEST_CASE("merge: materials remapped, conflicting tags rejected, collapsing simplices rejected") {
-  auto a = make_rectangle_shell(1, 1, 1, 1, {named("a", 1), true});
-  auto b = make_rectangle_shell(1, 1, 1, 1, {named("b", 2), true});
+  auto a = make_rectangle_shell(1, 1, 1, 1, {merge_material("a", 1), true});
+  auto b = make_rectangle_shell(1, 1, 1, 1, {merge_material("b", 2), true});
   CHECK_THROWS_WITH_AS(merge(a, b, 1e-9), doctest::Contains("tagged with material 0"), input_error);
   b.tag_all<2>(-1);
   const auto u = merge(a, b, 1e-9); // same triangles, b untagged: fine

@@ -5,15 +5,13 @@
 
 #include <doctest/doctest.h>
 
+#include "../support/dim.hpp"
 #include <random>
 
 using namespace anydim;
+using anydim::test::Dim;
 
 namespace {
-template <int D>
-struct Dim {
-  static constexpr int value = D;
-};
 template <int D>
 Lattice<D> box_grid(int n) {
   IVec<D> c{};

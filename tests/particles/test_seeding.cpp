@@ -3,15 +3,13 @@
 #include <anydim/particles/metrics.hpp>
 #include <anydim/particles/seeding.hpp>
 
+#include "../support/dim.hpp"
 #include <doctest/doctest.h>
 
 using namespace anydim;
+using anydim::test::Dim;
 
 namespace {
-template <int D>
-struct Dim {
-  static constexpr int value = D;
-};
 template <int D>
 double nearest(const std::vector<Vec<D>>& s, const Vec<D>& y) {
   double best = 1e300;

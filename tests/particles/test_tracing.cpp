@@ -5,16 +5,13 @@
 #include <doctest/doctest.h>
 #include <Eigen/Geometry>
 
+#include "../support/dim.hpp"
 #include <random>
 
 using namespace anydim;
+using anydim::test::Dim;
 
 namespace {
-template <int D>
-struct Dim {
-  static constexpr int value = D;
-};
-
 // Rigid rotation with angular speed omega: 2D about the origin, 3D about the axis (1, 2, 2) / 3.
 template <int D>
 struct Rotation {

@@ -5,17 +5,13 @@
 #include <anydim/grid/lattice.hpp>
 #include <anydim/solver.hpp>
 
+#include "../support/dim.hpp"
 #include <cmath>
 #include <Eigen/SparseCore>
 #include <random>
 #include <vector>
 
 namespace anydim::test {
-
-template <int D_>
-struct Dim {
-  static constexpr int D = D_;
-};
 
 template <class T>
 DenseVector<T> random_vector(Eigen::Index n, unsigned seed) {
