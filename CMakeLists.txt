@@ -94,8 +94,27 @@ endfunction()
 function(anydim_program target)
   add_executable(${target} ${ARGN})
   target_link_libraries(${target} PRIVATE anydim_all)
+  if(TARGET anydim_precompiled)
+    target_link_libraries(${target} PRIVATE anydim_precompiled)
+  endif()
   anydim_strict(${target})
 endfunction()
+
+# ---- optional compiled mode: anydim::precompiled ---------------------------------------------------
+# A static library with the common instantiations (include/anydim/precompiled.hpp); linking it defines
+# ANYDIM_PRECOMPILED, which turns that header's instantiations into extern declarations. It carries
+# every optional part that was found (PUBLIC), so its TUs and its consumers see the same definitions.
+option(ANYDIM_BUILD_PRECOMPILED "Build the anydim::precompiled static library" ${ANYDIM_TOP_LEVEL})
+if(ANYDIM_BUILD_PRECOMPILED)
+  file(GLOB _precompiled_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/precompiled/*.cpp)
+  add_library(anydim_precompiled STATIC ${_precompiled_srcs})
+  add_library(anydim::precompiled ALIAS anydim_precompiled)
+  set_target_properties(anydim_precompiled PROPERTIES EXPORT_NAME precompiled POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(anydim_precompiled PUBLIC ${ANYDIM_EXPORTED})
+  target_compile_definitions(anydim_precompiled INTERFACE ANYDIM_PRECOMPILED)
+  anydim_strict(anydim_precompiled)
+  list(APPEND ANYDIM_EXPORTED anydim_precompiled)
+endif()
 
 if(ANYDIM_BUILD_TESTS)
   enable_testing()
@@ -111,7 +130,8 @@ endif()
 # ---- install + export -----------------------------------------------------------------------------
 if(ANYDIM_INSTALL)
   set(ANYDIM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/anydim)
-  install(TARGETS ${ANYDIM_EXPORTED} EXPORT anydimTargets FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS ${ANYDIM_EXPORTED} EXPORT anydimTargets FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(EXPORT anydimTargets NAMESPACE anydim:: DESTINATION ${ANYDIM_CMAKE_DIR})
   configure_package_config_file(cmake/anydimConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/anydimConfig.cmake
                                 INSTALL_DESTINATION ${ANYDIM_CMAKE_DIR})

@@ -17,6 +17,7 @@
 // for the umbrella on a 2.8 GHz CPU).
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
+#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/mesh/generate.hpp>
 
 #include "harness.hpp"

@@ -2,6 +2,7 @@
 // scripted rod-edge rotation, projections are PSD.
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
+#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/mesh/generate.hpp>
 
 #include <doctest/doctest.h>

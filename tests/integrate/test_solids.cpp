@@ -1,6 +1,7 @@
 // Solids: patch test, a block on the ground reaching a static state.
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
+#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/mesh/generate.hpp>
 
 #include <doctest/doctest.h>

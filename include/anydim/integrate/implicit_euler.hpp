@@ -149,24 +149,7 @@ class ImplicitEuler {
 public:
   using Matrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
-  explicit ImplicitEuler(Model& model, IntegratorOptions options = {})
-      : model_(&model), options_(std::move(options)), q_(model.initial_dofs()),
-        v_(Eigen::VectorXd::Zero(model.layout().size())),
-        solver_(options_.linear_solver, options_.cg_tolerance, options_.cg_max_iterations) {
-    const int n = model.layout().size();
-    fixed_.assign(static_cast<std::size_t>(n), 0);
-    scripts_.resize(static_cast<std::size_t>(n));
-    external_ = Eigen::VectorXd::Zero(n);
-    // model size: bounding-box diagonal of the initial positions (scales the Newton tolerance)
-    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-    for (int v = 0; v < model.layout().vertices; ++v) {
-      lo = lo.cwiseMin(q_.segment<3>(3 * v));
-      hi = hi.cwiseMax(q_.segment<3>(3 * v));
-    }
-    size_ = model.layout().vertices > 0 ? std::max((hi - lo).norm(), 1e-12) : 1.0;
-    check_options();
-    (void)model.energy(q_); // raises input_error naming the stencil when the start is not admissible
-  }
+  explicit ImplicitEuler(Model& model, IntegratorOptions options = {});
 
   // --- state ---------------------------------------------------------------------------------------
   [[nodiscard]] const Eigen::VectorXd& dofs() const { return q_; }
@@ -253,42 +236,20 @@ public:
 
   // --- energies --------------------------------------------------------------------------------------
   [[nodiscard]] double kinetic_energy() const { return 0.5 * v_.dot(model_->mass().cwiseProduct(v_)); }
-  [[nodiscard]] double elastic_energy() const { return model_->energy(q_); }
+  [[nodiscard]] double elastic_energy() const;
   /// Elastic + gravity + external-force + contact potential at the current state.
-  [[nodiscard]] double potential_energy() const {
-    return model_->energy(q_) - external_force_vector().dot(q_) + contact_energy(q_, nullptr, nullptr);
-  }
+  [[nodiscard]] double potential_energy() const;
 
   // --- stepping --------------------------------------------------------------------------------------
   /// Advances by options().dt. Throws step_error (state unchanged) on failure unless adaptive halving
   /// is on, in which case the step is split recursively up to max_halvings times (on final failure
   /// the state is the last accepted substep).
-  StepReport step() {
-    check_options();
-    StepReport rep;
-    advance(options_.dt, 0, rep);
-    return rep;
-  }
+  StepReport step();
 
   /// Newton on E(x) - f_ext . x with the fixed DOFs at their values at the current time (a static
   /// equilibrium; inertia and damping off). Frames and hooks are updated as after a step. Throws
   /// solver_error (state unchanged) on failure.
-  NewtonReport solve_static(int max_iterations = 200) {
-    check_options();
-    prepare_pattern();
-    Eigen::VectorXd x = q_;
-    apply_scripts(x, t_);
-    NewtonReport& rep = last_;
-    rep = NewtonReport{};
-    std::string why;
-    if (!newton(0.0, x, q_, v_, max_iterations, rep, why))
-      raise<solver_error>("ImplicitEuler::solve_static: ", why, " after ", rep.iterations,
-                          " Newton iterations");
-    q_ = x;
-    v_.setZero();
-    finish_step();
-    return rep;
-  }
+  NewtonReport solve_static(int max_iterations = 200);
 
 private:
   void check_options() const {
@@ -902,5 +863,60 @@ private:
   std::shared_ptr<const EqualityConstraints> constraints_; // hard constraints (none: unconstrained path)
   Eigen::VectorXd multipliers_;
 };
+
+// The entry points are defined out of the class (not implicitly inline), so an explicit
+// instantiation declaration (anydim/precompiled.hpp) keeps a TU from instantiating the Newton solver,
+// the assembler and every energy term behind them.
+template <class Model>
+ImplicitEuler<Model>::ImplicitEuler(Model& model, IntegratorOptions options)
+    : model_(&model), options_(std::move(options)), q_(model.initial_dofs()),
+      v_(Eigen::VectorXd::Zero(model.layout().size())),
+      solver_(options_.linear_solver, options_.cg_tolerance, options_.cg_max_iterations) {
+  const int n = model.layout().size();
+  fixed_.assign(static_cast<std::size_t>(n), 0);
+  scripts_.resize(static_cast<std::size_t>(n));
+  external_ = Eigen::VectorXd::Zero(n);
+  // model size: bounding-box diagonal of the initial positions (scales the Newton tolerance)
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (int v = 0; v < model.layout().vertices; ++v) {
+    lo = lo.cwiseMin(q_.segment<3>(3 * v));
+    hi = hi.cwiseMax(q_.segment<3>(3 * v));
+  }
+  size_ = model.layout().vertices > 0 ? std::max((hi - lo).norm(), 1e-12) : 1.0;
+  check_options();
+  (void)model.energy(q_); // raises input_error naming the stencil when the start is not admissible
+}
+template <class Model>
+double ImplicitEuler<Model>::elastic_energy() const {
+  return model_->energy(q_);
+}
+template <class Model>
+double ImplicitEuler<Model>::potential_energy() const {
+  return model_->energy(q_) - external_force_vector().dot(q_) + contact_energy(q_, nullptr, nullptr);
+}
+template <class Model>
+StepReport ImplicitEuler<Model>::step() {
+  check_options();
+  StepReport rep;
+  advance(options_.dt, 0, rep);
+  return rep;
+}
+template <class Model>
+NewtonReport ImplicitEuler<Model>::solve_static(int max_iterations) {
+  check_options();
+  prepare_pattern();
+  Eigen::VectorXd x = q_;
+  apply_scripts(x, t_);
+  NewtonReport& rep = last_;
+  rep = NewtonReport{};
+  std::string why;
+  if (!newton(0.0, x, q_, v_, max_iterations, rep, why))
+    raise<solver_error>("ImplicitEuler::solve_static: ", why, " after ", rep.iterations,
+                        " Newton iterations");
+  q_ = x;
+  v_.setZero();
+  finish_step();
+  return rep;
+}
 
 } // namespace anydim
