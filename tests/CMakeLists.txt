@@ -55,15 +55,36 @@ foreach(_f ${_fail_srcs})
 endforeach()
 
 # ---- every public header compiles on its own ---------------------------------------------------
+# ANYDIM_HEADER_CHECK=per_header: one TU per public header (each compiles alone, included twice for
+# the guard); per_module (default): one TU per module folder including each of its headers twice --
+# every header compiled and guard-checked in 13 TUs instead of ~120 (each re-parsed Eigen and the
+# module's common headers), but a header that leans on an earlier header of its module for an include
+# passes. Run per_header when adding or re-including headers.
+set(ANYDIM_HEADER_CHECK per_module CACHE STRING "Header self-containment check: per_header or per_module")
 set(_hdr_srcs)
 foreach(_h ${ANYDIM_HEADERS})
   file(RELATIVE_PATH _rel ${PROJECT_SOURCE_DIR}/include ${_h})
   if(_rel MATCHES "/detail/")
     continue()
   endif()
-  string(REPLACE "/" "__" _stem ${_rel})
+  if(ANYDIM_HEADER_CHECK STREQUAL "per_header")
+    string(REPLACE "/" "__" _stem ${_rel})
+  else()
+    string(REGEX REPLACE "^anydim/([^/]+)/.*$" "\\1" _stem ${_rel})
+    if(_stem STREQUAL _rel)
+      set(_stem umbrella) # anydim/<module>.hpp
+    endif()
+  endif()
   set(_tu ${CMAKE_CURRENT_BINARY_DIR}/headers/${_stem}.cpp)
-  file(CONFIGURE OUTPUT ${_tu} CONTENT "#include <${_rel}>\n#include <${_rel}> // include guard check\n")
+  if(NOT DEFINED _hdr_text_${_stem})
+    set(_hdr_text_${_stem} "")
+    list(APPEND _hdr_stems ${_stem})
+  endif()
+  string(APPEND _hdr_text_${_stem} "#include <${_rel}>\n#include <${_rel}> // include guard check\n")
+endforeach()
+foreach(_stem ${_hdr_stems})
+  set(_tu ${CMAKE_CURRENT_BINARY_DIR}/headers/${_stem}.cpp)
+  file(CONFIGURE OUTPUT ${_tu} CONTENT "${_hdr_text_${_stem}}")
   list(APPEND _hdr_srcs ${_tu})
 endforeach()
 add_library(anydim_header_check OBJECT ${_hdr_srcs})

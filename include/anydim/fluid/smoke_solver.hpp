@@ -81,7 +81,7 @@ struct SmokeConfig {
 
 /// What one step did.
 template <int D>
-struct StepReport {
+struct SmokeStepReport {
   double time = 0.0; ///< simulation time after the step
   ProjectionReport projection;
   ParticleStageReport particles;
@@ -118,9 +118,9 @@ public:
   /// Throws input_error for a bad dt; step_error / solver_error when a stage fails (the state is
   /// then the one after the last completed stage).
   template <class Builder = DirectInterpolation>
-  requires InterpolantBuilder<Builder, D> StepReport<D> step(double dt, Builder&& build = {}) {
+  requires InterpolantBuilder<Builder, D> SmokeStepReport<D> step(double dt, Builder&& build = {}) {
     if (!(dt > 0.0) || !std::isfinite(dt)) raise<input_error>("SmokeSolver::step: dt = ", dt, " (need > 0)");
-    StepReport<D> rep;
+    SmokeStepReport<D> rep;
     rep.emitted = emit(dt);
     apply_forces(dt);
     rep.projection = project(dt);
