@@ -54,7 +54,7 @@ int main() {
   double max_div = 0;
   const int steps = 4;
   for (int k = 0; k < steps; ++k) {
-    const SmokeStepReport<3> r = sim.step(1.0 / 32, exact);
+    const auto r = sim.step(1.0 / 32, exact);
     max_div = std::max(max_div, r.projection.max_divergence);
   }
   std::printf(

@@ -20,6 +20,8 @@
 #include <algorithm>
 #include <numbers>
 #include <random>
+#include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -31,6 +33,22 @@ inline Mat3 random_rotation(std::mt19937& rng) {
   Eigen::Quaterniond qr(n(rng), n(rng), n(rng), n(rng));
   return qr.normalized().toRotationMatrix();
 }
+/// The kinds of `Kinds` made by the template `Kind` (PointKind or CurveKind), as a std::tuple: the
+/// type list of TEST_CASE_TEMPLATE_APPLY, so the tests cover exactly the side pairs (and side order:
+/// rods are side B) that the builder makes.
+template <template <class, class> class Kind, class Kinds>
+struct kinds_tuple;
+template <template <class, class> class Kind, class... K>
+struct kinds_tuple<Kind, ConnectionKinds<K...>> {
+  template <class X>
+  static constexpr bool made_by = std::is_same_v<X, Kind<typename X::side_a, typename X::side_b>>;
+  using type = decltype(std::tuple_cat(
+      std::declval<std::conditional_t<made_by<K>, std::tuple<K>, std::tuple<>>>()...));
+};
+using BuilderPointKinds = typename kinds_tuple<PointKind, AllConnectionKinds>::type;
+using BuilderCurveKinds = typename kinds_tuple<CurveKind, AllConnectionKinds>::type;
+static_assert(std::tuple_size_v<BuilderPointKinds> == 10 && std::tuple_size_v<BuilderCurveKinds> == 5);
+
 /// Rotates the vertices vs of q rigidly by R about p.
 inline void rotate_about(Eigen::VectorXd& q, const std::vector<int>& vs, const Vec3& p, const Mat3& R) {
   for (int v : vs)

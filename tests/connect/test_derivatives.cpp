@@ -32,14 +32,7 @@ void check_against_reference(const Term& term, const Configuration& c) {
 
 } // namespace
 
-TEST_CASE_TEMPLATE("point connection: FD gradient and Hessian for every side pair", P,
-                   PointKind<RodVertexSide, RodVertexSide>, PointKind<RodVertexSide, ShellBoundarySide>,
-                   PointKind<RodVertexSide, SolidTetSide>, PointKind<RodVertexSide, ShellInteriorSide>,
-                   PointKind<ShellBoundarySide, ShellBoundarySide>,
-                   PointKind<ShellBoundarySide, SolidTetSide>,
-                   PointKind<ShellBoundarySide, ShellInteriorSide>, PointKind<SolidTetSide, SolidTetSide>,
-                   PointKind<SolidTetSide, ShellInteriorSide>,
-                   PointKind<ShellInteriorSide, ShellInteriorSide>) {
+TEST_CASE_TEMPLATE_DEFINE("point connection: FD gradient and Hessian for every side pair", P, point_fd) {
   using A = typename P::side_a;
   using B = typename P::side_b;
   for (int policy = 0; policy < 2; ++policy) {
@@ -85,12 +78,9 @@ TEST_CASE_TEMPLATE("point connection: FD gradient and Hessian for every side pai
       run(PointConnection<A, B, IncrementalII>(L));
   }
 }
+TEST_CASE_TEMPLATE_APPLY(point_fd, BuilderPointKinds);
 
-TEST_CASE_TEMPLATE("curve connection: FD gradient and Hessian for every side pair", P,
-                   CurveKind<RodEdgeSide, ShellBoundaryEdgeSide>, CurveKind<RodEdgeSide, SurfaceEdgeSide>,
-                   CurveKind<ShellBoundaryEdgeSide, ShellBoundaryEdgeSide>,
-                   CurveKind<ShellBoundaryEdgeSide, SurfaceEdgeSide>,
-                   CurveKind<SurfaceEdgeSide, SurfaceEdgeSide>) {
+TEST_CASE_TEMPLATE_DEFINE("curve connection: FD gradient and Hessian for every side pair", P, curve_fd) {
   using A = typename P::side_a;
   using B = typename P::side_b;
   for (int policy = 0; policy < 2; ++policy) {
@@ -131,3 +121,4 @@ TEST_CASE_TEMPLATE("curve connection: FD gradient and Hessian for every side pai
       run(CurveConnection<A, B, IncrementalII>(L));
   }
 }
+TEST_CASE_TEMPLATE_APPLY(curve_fd, BuilderCurveKinds);

@@ -4,9 +4,9 @@
 #include "support.hpp"
 
 #include <anydim/connect.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/integrate.hpp>
 #include <anydim/mesh.hpp>
+#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 
 using namespace anydim;
 using namespace anydim::test;

@@ -7,14 +7,8 @@
 using namespace anydim;
 using namespace anydim::test;
 
-TEST_CASE_TEMPLATE("point connection: pure twist has no bending energy, pure bending no twist energy", P,
-                   PointKind<RodVertexSide, RodVertexSide>, PointKind<RodVertexSide, ShellBoundarySide>,
-                   PointKind<RodVertexSide, SolidTetSide>, PointKind<RodVertexSide, ShellInteriorSide>,
-                   PointKind<ShellBoundarySide, ShellBoundarySide>,
-                   PointKind<ShellBoundarySide, SolidTetSide>,
-                   PointKind<ShellBoundarySide, ShellInteriorSide>, PointKind<SolidTetSide, SolidTetSide>,
-                   PointKind<SolidTetSide, ShellInteriorSide>,
-                   PointKind<ShellInteriorSide, ShellInteriorSide>) {
+TEST_CASE_TEMPLATE_DEFINE("point connection: pure twist has no bending energy, pure bending no twist energy",
+                          P, point_modes) {
   using A = typename P::side_a;
   using B = typename P::side_b;
   // two geometries: B continuing A (axes aligned) and B meeting A at ~70 degrees
@@ -79,6 +73,7 @@ TEST_CASE_TEMPLATE("point connection: pure twist has no bending energy, pure ben
     CHECK(std::abs(er[0] + er[1] - e) < 1e-10 * e);
   }
 }
+TEST_CASE_TEMPLATE_APPLY(point_modes, BuilderPointKinds);
 
 TEST_CASE(
     "curve connection: the energy is 1/2 k |e_bar| alpha^2 for a rotation alpha about the shared edge") {

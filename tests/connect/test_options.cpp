@@ -13,8 +13,8 @@
 #include "support.hpp"
 
 #include <anydim/connect.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/mesh.hpp>
+#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include <string>
 

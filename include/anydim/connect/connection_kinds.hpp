@@ -38,21 +38,22 @@ namespace detail {
 // a solid vertex takes SolidTetSide or, with SolidVertexFrame::surface_one_ring, the surface
 // vertex normal; a solid edge takes the exterior triangles' edge-normal sides, like a shell.
 template <class S>
-inline constexpr int side_parts = 0;
-template <>
-inline constexpr int side_parts<SolidTetSide> = 4;
-template <>
-inline constexpr int side_parts<ShellBoundarySide> = 2;
-template <>
-inline constexpr int side_parts<ShellInteriorSide> = 2 | 4;
-template <>
-inline constexpr int side_parts<RodVertexSide> = 1;
-template <>
-inline constexpr int side_parts<RodEdgeSide> = 1;
-template <>
-inline constexpr int side_parts<ShellBoundaryEdgeSide> = 2 | 4;
-template <>
-inline constexpr int side_parts<SurfaceEdgeSide> = 2 | 4;
+constexpr int side_parts_of() {
+  constexpr int rods = 1, shells = 2, solids = 4;
+  if constexpr (std::is_same_v<S, RodVertexSide> || std::is_same_v<S, RodEdgeSide>)
+    return rods;
+  else if constexpr (std::is_same_v<S, ShellBoundarySide>)
+    return shells;
+  else if constexpr (std::is_same_v<S, SolidTetSide>)
+    return solids;
+  else if constexpr (std::is_same_v<S, ShellInteriorSide> || std::is_same_v<S, ShellBoundaryEdgeSide> ||
+                     std::is_same_v<S, SurfaceEdgeSide>)
+    return shells | solids;
+  else
+    return 0; // a side the builder never makes
+}
+template <class S>
+inline constexpr int side_parts = side_parts_of<S>();
 
 template <class Parts>
 inline constexpr int parts_mask = (Parts::rods ? 1 : 0) | (Parts::shells ? 2 : 0) | (Parts::solids ? 4 : 0);
