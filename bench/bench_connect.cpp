@@ -10,6 +10,7 @@
 //   ./bench/bench_connect [--out DIR] [--quick] [--reps K]
 #include <anydim/connect.hpp>
 #include <anydim/elastic.hpp>
+#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "harness.hpp"
 
@@ -119,7 +120,7 @@ struct ReferencePath {
                 LocalEnergy<stencil_dofs>& out) const {
     if (!req.gradient()) return term.evaluate(i, c, req, out);
     const bool ok = term.evaluate_reference(i, c, out);
-    if (req.hessian()) anydim::detail::project_stencil_hessian(out.hessian, req.projection);
+    if (req.hessian()) project_psd(out.hessian, req.projection);
     return ok;
   }
   [[nodiscard]] const auto& dofs(std::size_t i) const { return term.dofs(i); }

@@ -14,11 +14,11 @@
 // per frame. The shell also runs reuse+gn at Newton tolerances 1e-4 and 1e-3 (time against error). The
 // one-time sparsity pattern and symbolic analysis of the first step is reported as "setup s" and left out of
 // s/frame (an animation pays it once). Target: the shell at <= 0.25 s per frame (the thesis: 7.27 s per frame
-// for the umbrella on a 2.8 GHz CPU).
+// for the umbrella on a 2.8 GHz CPU). --quick: 4 rod, 1 shell and 4 solid frames (default 24, 8, 24).
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/mesh/generate.hpp>
+#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "harness.hpp"
 
@@ -179,7 +179,7 @@ int main(int argc, char** argv) {
     ElasticScene s = scene_from_mesh(c);
     s.shell_materials[0] = ShellMaterial{1e7, 0.3, 1e-3, 500.0, 1.0};
     scene_rows<ShellParts>(
-        "shell6144", s, opt, args.quick ? 2 : 8,
+        "shell6144", s, opt, args.quick ? 1 : 8,
         [](auto& sim) {
           sim.pin_vertex(0);
           sim.pin_vertex(64);

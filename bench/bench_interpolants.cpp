@@ -183,6 +183,7 @@ void run(const bench::Args& args, bench::Results& res, bench::Table& table, std:
       res.set(key + "_time_ratio", r.ns_velocity / base.ns_velocity);
       res.set(key + "_linf_all", r.linf_all);
       res.set(key + "_linf_interior", r.linf_interior);
+      res.set(key + "_error_ratio", r.linf_interior / base.linf_interior); // "err x multilinear"
       table.row({std::to_string(D) + "D", std::to_string(n), name, bench::fmt(r.ns_velocity, "%.1f"),
                  bench::fmt(r.ns_velocity / base.ns_velocity, "%.2f"), bench::fmt(r.ns_jacobian, "%.1f"),
                  bench::fmt(r.linf_all, "%.2e"), bench::fmt(r.linf_interior, "%.2e"),

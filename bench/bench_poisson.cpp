@@ -242,6 +242,7 @@ void case_run(bench::Args& args, bench::Results& res, int n, bool sphere) {
     res.set(key + "_relative_residual", r.residual);
     res.set(key + "_memory_bytes", static_cast<double>(r.bytes));
     res.set(key + "_relative_error", r.error);
+    res.set(key + "_converged", r.ok ? 1.0 : 0.0);
   }
   t.print();
 }

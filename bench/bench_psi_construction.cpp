@@ -327,6 +327,9 @@ int main(int argc, char** argv) {
     res.set(key + "warm_ratio_componentwise", w_comp.seconds / w_ours.seconds);
     res.set(key + "warm_ratio_silberman", w_silb.seconds / w_ours.seconds);
     res.set(key + "ours_flux_error", ours_flux);
+    res.set(key + "coupled_flux_error", coupled_flux);
+    res.set(key + "componentwise_flux_error", comp_flux);
+    res.set(key + "silberman_flux_error", silb_flux);
     res.set(key + "coupled_potential_difference", coupled_diff);
     res.set(key + "componentwise_potential_difference", comp_diff);
     res.set(key + "silberman_potential_difference", silb_diff);

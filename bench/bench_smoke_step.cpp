@@ -165,8 +165,14 @@ int main(int argc, char** argv) {
     res.set("collisions_" + keys[r], static_cast<double>(o.collisions));
     res.set("halted_" + keys[r], static_cast<double>(o.halted));
     res.set("particles_" + keys[r], static_cast<double>(o.particles));
+    res.set("max_divergence_" + keys[r], o.max_div);
+    res.set("projection_iterations_per_step_" + keys[r], its);
   }
   q.print();
+  // §13.3's boundary-fidelity figure: particles halted at the solid, direct per exact-boundary
+  // Curl-Flow (Curl-Flow counted as 1 when 0, as in examples/obstacle_scenes.hpp)
+  res.set("halted_ratio_direct_over_curlflow_exact",
+          static_cast<double>(out[0].halted) / static_cast<double>(std::max<std::int64_t>(1, out[2].halted)));
   // What "psi construction" is made of: the potential solver's own stages over the measured steps
   // (the gauge warm-started from the previous step), and the rest of the stage (W u, the copy into
   // ghosted storage, the finiteness scan, ghost extrapolation).

@@ -3,11 +3,14 @@
 // the first column (2D / 3D), with the interpolant names as labels. Dependency free: it draws with
 // the examples' PNG writer, so CI machines without matplotlib or gnuplot can make the figure.
 //
-//   plot_error_time [csv] [png] [--x column] [--y column]
+//   plot_error_time [csv] [png] [--x column] [--y column] [--out DIR] [--quick]
 // Defaults: results/curlflow_interp.csv, results/curlflow_interp.png, x = ns_per_query,
-// y = linf_error. Bad input (missing file or column, non-positive value on a log axis) is an
-// input_error naming the file, line and column.
+// y = linf_error. Like every program it writes a flat JSON summary, DIR/plot_error_time.json
+// (default results/): panels, points, and per panel its points and decade ranges (--quick is
+// accepted and changes nothing: the plot is instant). Bad input (missing file or column,
+// non-positive value on a log axis) is an input_error naming the file, line and column.
 #include "../examples/png.hpp"
+#include "harness.hpp"
 
 #include <anydim/core/errors.hpp>
 
@@ -60,15 +63,16 @@ std::pair<double, double> decades(const std::vector<Point>& p, bool use_x) {
 } // namespace
 
 int main(int argc, char** argv) {
+  const bench::Args args(argc, argv, "plot_error_time"); // --out, --quick, --reps; the rest below
   std::string csv = "results/curlflow_interp.csv", out = "results/curlflow_interp.png";
   std::string xname = "ns_per_query", yname = "linf_error";
   std::vector<std::string> pos;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--x" && i + 1 < argc)
-      xname = argv[++i];
-    else if (a == "--y" && i + 1 < argc)
-      yname = argv[++i];
+  for (std::size_t i = 0; i < args.rest.size(); ++i) {
+    const std::string& a = args.rest[i];
+    if (a == "--x" && i + 1 < args.rest.size())
+      xname = args.rest[++i];
+    else if (a == "--y" && i + 1 < args.rest.size())
+      yname = args.rest[++i];
     else
       pos.push_back(a);
   }
@@ -102,10 +106,17 @@ int main(int argc, char** argv) {
     const std::vector<png::Rgb> palette = {{255, 255, 255}, {0, 0, 0},     {200, 200, 200}, {31, 119, 180},
                                            {214, 39, 40},   {44, 160, 44}, {148, 103, 189}, {255, 127, 14}};
     png::IndexedImage img(pw * static_cast<int>(panels.size()), ph, palette, 0);
+    bench::Results res(args);
+    res.set("panels", static_cast<double>(panels.size()));
+    std::size_t points = 0;
     int p = 0;
     for (const auto& [name, pts] : panels) {
       const auto xr = decades(pts, true), yr = decades(pts, false);
       const double x0 = xr.first, x1 = xr.second, y0 = yr.first, y1 = yr.second;
+      points += pts.size();
+      res.set(name + "_points", static_cast<double>(pts.size()));
+      res.set(name + "_x_decades", x1 - x0);
+      res.set(name + "_y_decades", y1 - y0);
       const int left = p * pw + margin, right = (p + 1) * pw - 20, top = 30, bottom = ph - margin + 10;
       auto px = [&](double v) { return left + (std::log10(v) - x0) / (x1 - x0) * (right - left); };
       auto py = [&](double v) { return bottom - (std::log10(v) - y0) / (y1 - y0) * (bottom - top); };
@@ -133,6 +144,8 @@ int main(int argc, char** argv) {
     }
     png::write(out, img);
     std::printf("wrote %s (%zu panels)\n", out.c_str(), panels.size());
+    res.set("points", static_cast<double>(points));
+    res.write();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;

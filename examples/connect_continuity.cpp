@@ -23,7 +23,7 @@ using namespace anydim::scenes;
 namespace {
 
 const double L = 1.0, W = 0.2, H = 0.05;
-int NX = 20;
+const int NX = 20;
 const int NY = 4;
 
 Material plate_material() {
@@ -115,9 +115,10 @@ int main(int argc, char** argv) {
   int every = 10;
   for (std::size_t i = 0; i + 1 < args.rest.size(); ++i)
     if (args.rest[i] == "--frames") every = std::atoi(args.rest[i + 1].c_str());
-  if (args.quick) NX = 12;
   bench::Results res(args);
-  const int frames = args.quick ? 60 : 200;
+  // --quick: the same plates (the deviations depend on the resolution: at NX = 12 the shell-solid
+  // plate deviates by 3.6 %), half the frames (the largest deviation falls in the first 100).
+  const int frames = args.quick ? 100 : 200;
   const double dt = 0.01;
   const auto vs = variants();
   // calibrate the shell's hinge scale to the solid's static tip deflection (both linear in the load)

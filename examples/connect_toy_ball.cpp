@@ -38,7 +38,9 @@ int main(int argc, char** argv) {
   bench::Results res(args);
   const ToyBall toy = make_toy_ball(p);
   const SimplicialComplex& mesh = toy.mesh;
-  const int frames = args.quick ? 200 : 1300;
+  // --quick: 0.75 s, long enough for the verdicts (the uncoupled toy is on the ground, ball centre
+  // below 0.1 m, from ~0.5 s on; the coupled one stands within 3 % of its start height).
+  const int frames = args.quick ? 75 : 1300;
   const int report_every = 25;
   std::printf(
       "Toy ball mesh: %d vertices, %d rod edges, %d shell faces, %d tets (Table 6.1: 229, 203, 96, 226)\n",
@@ -103,6 +105,7 @@ int main(int argc, char** argv) {
                bench::fmt(thesis_ms / r.ms, "%.0fx")});
     res.set(key + "_ball_z_end", zend);
     res.set(key + "_ball_z_start", r.z0);
+    res.set(key + "_ball_z_end_over_start", zend / r.z0);
     res.set(key + "_tilt_end_deg", r.tilt.back() * 180 / std::numbers::pi);
     res.set(key + "_ms_per_frame", r.ms);
     res.set(key + "_newton_per_frame", r.newton);

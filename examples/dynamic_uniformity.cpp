@@ -128,6 +128,10 @@ int main(int argc, char** argv) {
     res.set("particles", static_cast<double>(seeds.size()));
     res.set("empty_bilinear", static_cast<double>(last_direct.empty));
     res.set("empty_curlflow", static_cast<double>(last_curl.empty));
+    // empty sub-cells of Curl-Flow per empty sub-cell of bilinear (0 when neither has any)
+    res.set("empty_ratio_curlflow_over_bilinear",
+            static_cast<double>(last_curl.empty) /
+                std::max<double>(1.0, static_cast<double>(last_direct.empty)));
     res.set("max_count_bilinear", static_cast<double>(last_direct.max_count));
     res.set("max_count_curlflow", static_cast<double>(last_curl.max_count));
     res.set("variance_over_mean_bilinear", last_direct.variance_to_mean);

@@ -4,9 +4,11 @@
 #include <anydim/integrate.hpp>
 #include <anydim/mesh/generate.hpp>
 #include <anydim/mesh/io/vtu.hpp>
+#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "harness.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 using namespace anydim;
@@ -41,11 +43,15 @@ int main(int argc, char** argv) {
     if (f < frames) t += time_call([&] { sim.step(); });
   }
   const double vmax = sim.velocity().cwiseAbs().maxCoeff();
+  double zmin = 1e300; // the block's lowest vertex: on the ground (z = 0) up to the penalty's penetration
+  for (int i = 0; i < mesh.vertex_count(); ++i)
+    zmin = std::min(zmin, sim.position(i).z());
   std::printf("falling block, %zu tets: max speed %.2e m/s after %d frames, %.4f s per frame\n",
               model.term<0>().size(), vmax, frames, t / frames);
   res.set("tets", static_cast<double>(model.term<0>().size()));
   res.set("frames", frames);
   res.set("max_speed_end", vmax);
+  res.set("lowest_z_end", zmin);
   res.set("s_per_frame", t / frames);
   res.write();
   return 0;
