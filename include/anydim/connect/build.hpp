@@ -6,7 +6,8 @@
 //   auto cm = build_connected_model(mesh, list, options);  // with edited settings (list from classify)
 //   ImplicitEuler sim(cm.model, ...);                       // the integrator needs no change
 //
-// The term list is fixed at compile time -- every ordered pair of side kinds, from the two templates:
+// The term list is fixed at compile time by the model's ConnectionKinds (connect/connection_kinds.hpp;
+// default: the kinds its parts can produce, at most every ordered pair of side kinds below):
 //   point sides  SolidTetSide < ShellBoundarySide < ShellInteriorSide < RodVertexSide (kind order;
 //                a pair is stored with the lower kind as side A): 10 PointConnection types. A rod is
 //                side B of every rod-X pair on purpose: eq. 5.4 measures bending in side A's frame,
@@ -14,7 +15,8 @@
 //                side A does when the rest axes are not aligned (it turns d about m3). Rods are the
 //                parts that get twisted (scripted rotations, torsion), shells and solids rarely;
 //   curve sides  RodEdgeSide < ShellBoundaryEdgeSide < SurfaceEdgeSide: 5 CurveConnection types;
-// a scene without a pair leaves its term empty, which costs nothing (DESIGN 1.9).
+// a scene without a pair leaves its term empty, which costs nothing at run time (DESIGN 1.9); a kind
+// outside ConnectionKinds is not compiled at all, and a mesh that needs it is an input_error.
 //
 // Side choice per component at a shared vertex v:
 //   rod     the incident rod edge (two edges at an interior chain vertex: one stencil each, k / 2);
