@@ -91,14 +91,15 @@ function(anydim_strict target)
 endfunction()
 
 # A program of ours (example or benchmark): strict warnings, links everything found.
-# Programs that include anydim/precompiled.hpp (directly or through the connect scenes' headers)
+# Programs that include anydim/precompiled.hpp or one of its halves (directly or through the connect
+# scenes' headers)
 # link anydim::precompiled; the others (the flagship demo among them) do not wait for it.
 function(anydim_program target)
   add_executable(${target} ${ARGN})
   target_link_libraries(${target} PRIVATE anydim_all)
   if(TARGET anydim_precompiled)
     foreach(_src ${ARGN})
-      file(STRINGS ${_src} _uses REGEX "#include [<\"](anydim/precompiled|connect_common|connect_toy_scene)\\.hpp")
+      file(STRINGS ${_src} _uses REGEX "#include [<\"](anydim/precompiled(/elastic|/fluid)?|connect_common|connect_toy_scene)\\.hpp")
       if(_uses)
         target_link_libraries(${target} PRIVATE anydim_precompiled)
         break()

@@ -10,7 +10,7 @@
 //   ./bench/bench_connect [--out DIR] [--quick] [--reps K]
 #include <anydim/connect.hpp>
 #include <anydim/elastic.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "harness.hpp"
 

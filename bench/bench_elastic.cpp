@@ -18,7 +18,7 @@
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
 #include <anydim/mesh/generate.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "harness.hpp"
 

@@ -2,9 +2,9 @@
 // Shared pieces of the connect_* scenes (thesis ch. 6): materials (connect_materials.hpp), vertex lookup, VTU
 // frame output for ParaView, and a stepping loop with per-frame timing.
 #include <anydim/connect.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/integrate.hpp>
 #include <anydim/mesh.hpp>
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "connect_materials.hpp"
 #include "harness.hpp"

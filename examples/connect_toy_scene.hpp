@@ -22,9 +22,9 @@
 // The ball's centre is 3 cm (horizontally) from its attachment, the helix's axis 5 cm from the foot:
 // the uncoupled toy has a lever arm from the first step (no symmetric equilibrium to balance on).
 #include <anydim/connect.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/integrate.hpp>
 #include <anydim/mesh.hpp>
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "connect_materials.hpp"
 

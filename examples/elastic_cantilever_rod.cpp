@@ -3,9 +3,9 @@
 // and a JSON summary (tip height, the static Euler-Bernoulli estimate, timing).
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/mesh/generate.hpp>
 #include <anydim/mesh/io/vtu.hpp>
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "harness.hpp"
 

@@ -2,9 +2,9 @@
 // under gravity. Writes VTU frames (triangles with velocity) and a JSON summary.
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/mesh/generate.hpp>
 #include <anydim/mesh/io/vtu.hpp>
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "harness.hpp"
 

@@ -4,7 +4,7 @@
 #include <anydim/integrate.hpp>
 #include <anydim/mesh/generate.hpp>
 #include <anydim/mesh/io/vtu.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "harness.hpp"
 

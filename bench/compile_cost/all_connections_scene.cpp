@@ -21,8 +21,8 @@
 #include <anydim/integrate.hpp>
 #include <anydim/mesh.hpp>
 // With anydim::precompiled (run --precompiled) the integrator and builder come from the library.
-#if defined(ANYDIM_PRECOMPILED) && __has_include(<anydim/precompiled.hpp>)
-#include <anydim/precompiled.hpp>
+#if defined(ANYDIM_PRECOMPILED) && __has_include(<anydim/precompiled/elastic.hpp>)
+#include <anydim/precompiled/elastic.hpp>
 #endif
 
 #include <cmath>

@@ -6,7 +6,7 @@
 #include <anydim/connect.hpp>
 #include <anydim/integrate.hpp>
 #include <anydim/mesh.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 using namespace anydim;
 using namespace anydim::test;
@@ -174,8 +174,7 @@ TEST_CASE("a hard rod-shell joint in time stepping: |C| at solver tolerance over
     ImplicitEuler sim(cm.model, o);
     for (int v = 0; v < tip - 2; ++v)
       if (mesh.position(v).z() == 0.0) sim.pin_vertex(v);
-    if (constrained)
-      sim.set_constraints(std::make_shared<HardConstraintSet<decltype(cm.model)>>(cm.model, cm.hard));
+    if (constrained) sim.set_constraints(hard_constraints(cm));
     const Vec3 a0 = (sim.position(tip - 2) - sim.position(base)).normalized(); // first rod edge at rest
     const double energy0 = sim.kinetic_energy() + sim.potential_energy();
     max_c = max_rise = 0.0;

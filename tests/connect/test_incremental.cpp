@@ -11,7 +11,7 @@
 #include "support.hpp"
 
 #include <anydim/connect.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include <anydim/integrate.hpp>
 #include <anydim/mesh.hpp>

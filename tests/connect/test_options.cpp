@@ -14,7 +14,7 @@
 
 #include <anydim/connect.hpp>
 #include <anydim/mesh.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include <string>
 
@@ -197,5 +197,20 @@ TEST_CASE("connection kinds: a hand-picked kind list builds the same energies; a
     CHECK(what.find("connection 0") != std::string::npos);
     CHECK(what.find("ShellInteriorSide") != std::string::npos);
     CHECK(what.find("RodVertexSide") != std::string::npos);
+  }
+  // hard connections too: the constraint terms are those of the model's kinds (one here), and an
+  // excluded kind's hard connection is the same typed error
+  list.connections[0].settings.hard = true;
+  auto only_hard = build_connected_model<RodShell, IncrementalI, Only>(mesh, list);
+  static_assert(std::tuple_size_v<typename decltype(only_hard)::hard_type> == 1);
+  CHECK(constraint_rows(only_hard.hard) == 3);
+  CHECK(only_hard.connection_stencils() == 0);
+  try {
+    (void)build_connected_model<RodShell, IncrementalI, Wrong>(mesh, list);
+    FAIL("an excluded kind's hard connection was built");
+  } catch (const input_error& e) {
+    const std::string what = e.what();
+    CHECK(what.find("hard connection 0") != std::string::npos);
+    CHECK(what.find("ShellInteriorSide") != std::string::npos);
   }
 }

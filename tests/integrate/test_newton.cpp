@@ -2,8 +2,8 @@
 // scripted rod-edge rotation, projections are PSD.
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/mesh/generate.hpp>
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include <doctest/doctest.h>
 

@@ -2,7 +2,7 @@
 // Michell's instability of a twisted ring, a helix at rest.
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include <doctest/doctest.h>
 

@@ -1,8 +1,8 @@
 // Solids: patch test, a block on the ground reaching a static state.
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
-#include <anydim/precompiled.hpp> // extern instantiations when anydim::precompiled is linked
 #include <anydim/mesh/generate.hpp>
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include <doctest/doctest.h>
 

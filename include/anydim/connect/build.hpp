@@ -55,6 +55,7 @@
 
 #include <cmath>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <tuple>
 #include <type_traits>
@@ -292,18 +293,27 @@ template <AnglePolicy Policy = IncrementalI, class Kinds = AllConnectionKinds>
 ConnectionTerms<Policy, Kinds> build_connections(const SimplicialComplex& mesh, const ConnectionList& list,
                                                  const MeshScene& ms, const Configuration& rest,
                                                  const ConnectionBuildOptions& opt = {},
-                                                 HardConstraintTerms* hard = nullptr) {
+                                                 HardTerms<Kinds>* hard = nullptr) {
   ConnectionTerms<Policy, Kinds> terms;
   // adds a stencil to the term of kind Kind<A, B> (A <= B in kind order), or names the connection
   // whose kind the model's Kinds exclude
+  auto reject = [&]<class Kind>(const char* what, int id) {
+    raise<input_error>("build_connections: ", what, id, " joins a ", side_kind_name<typename Kind::side_a>(),
+                       " and a ", side_kind_name<typename Kind::side_b>(),
+                       ", a kind the model's ConnectionKinds exclude");
+  };
   auto add_stencil = [&]<class Kind>(const auto& a, const auto& b, const auto& settings, int id) {
-    using A = typename Kind::side_a;
-    using B = typename Kind::side_b;
     if constexpr (has_connection_kind<Kinds, Kind>)
       std::get<typename detail::connection_term_of<Policy, Kind>::type>(terms).add(a, b, rest, settings, id);
     else
-      raise<input_error>("build_connections: connection ", id, " joins a ", side_kind_name<A>(), " and a ",
-                         side_kind_name<B>(), ", a kind the model's ConnectionKinds exclude");
+      reject.template operator()<Kind>("connection ", id);
+  };
+  // the same for a hard connection's constraint rows
+  auto add_hard = [&]<class Kind>(const auto& a, const auto& b, int id) {
+    if constexpr (has_connection_kind<Kinds, Kind>)
+      std::get<typename detail::hard_term_of<Kind>::type>(*hard).add(a, b, rest, id);
+    else
+      reject.template operator()<Kind>("hard connection ", id);
   };
   if (hard) std::apply([&](auto&... t) { ((t = std::decay_t<decltype(t)>(rest.layout())), ...); }, *hard);
   for_each_connection_term(terms, [&](auto& t) { t = std::decay_t<decltype(t)>(rest.layout()); });
@@ -492,9 +502,9 @@ ConnectionTerms<Policy, Kinds> build_connections(const SimplicialComplex& mesh, 
               using B = std::decay_t<decltype(b)>;
               if constexpr (detail::variant_index<A, PointSideVariant>::value <=
                             detail::variant_index<B, PointSideVariant>::value)
-                std::get<HardPointConstraint<A, B>>(*hard).add(a, b, rest, cn.id);
+                add_hard.template operator()<PointKind<A, B>>(a, b, cn.id);
               else
-                std::get<HardPointConstraint<B, A>>(*hard).add(b, a, rest, cn.id);
+                add_hard.template operator()<PointKind<B, A>>(b, a, cn.id);
             },
             sa.front().side, sb.front().side);
         continue;
@@ -543,9 +553,9 @@ ConnectionTerms<Policy, Kinds> build_connections(const SimplicialComplex& mesh, 
                                      " joins two rods along an edge");
                 else if constexpr (detail::variant_index<A, CurveSideVariant>::value <=
                                    detail::variant_index<B, CurveSideVariant>::value)
-                  std::get<HardCurveConstraint<A, B>>(*hard).add(a, b, rest, cn.id);
+                  add_hard.template operator()<CurveKind<A, B>>(a, b, cn.id);
                 else
-                  std::get<HardCurveConstraint<B, A>>(*hard).add(b, a, rest, cn.id);
+                  add_hard.template operator()<CurveKind<B, A>>(b, a, cn.id);
               },
               sa.front().side, sb.front().side);
           continue;
@@ -588,10 +598,11 @@ template <class Parts = MixedParts, AnglePolicy Policy = IncrementalI,
           class Kinds = connection_kinds_for<Parts>>
 struct ConnectedModel {
   using kinds = Kinds;
+  using hard_type = HardTerms<Kinds>;
   connected_model_type<Parts, Policy, Kinds> model;
   ConnectionList connections;
   MeshScene scene;
-  HardConstraintTerms hard; // constraints of the hard connections (solve_static_hard)
+  hard_type hard; // constraints of the hard connections (solve_static_hard, HardConstraintSet)
 
   /// Calls f(term) for every connection term of the model.
   template <class F>
@@ -611,6 +622,14 @@ struct ConnectedModel {
   }
 };
 
+/// The hard connections of cm as ImplicitEuler's equality constraints:
+/// `sim.set_constraints(hard_constraints(cm))` (cm must outlive the simulation).
+template <class Parts, AnglePolicy Policy, class Kinds>
+auto hard_constraints(const ConnectedModel<Parts, Policy, Kinds>& cm) {
+  using Model = connected_model_type<Parts, Policy, Kinds>;
+  return std::make_shared<HardConstraintSet<Model, HardTerms<Kinds>>>(cm.model, cm.hard);
+}
+
 /// Builds the model of a tagged mesh and its connections from an (edited) classification;
 /// `edit(ElasticScene&)` may change the converted scene first (e.g. a shell's bending scale, rod
 /// material normals) -- it must keep the scene's vertices, rods and elements.
@@ -623,7 +642,7 @@ ConnectedModel<Parts, Policy, Kinds> build_connected_model(const SimplicialCompl
   auto base = build_model<Parts>(ms.scene);
   const Eigen::VectorXd q0 = base.initial_dofs();
   const Configuration rest = base.configuration(q0);
-  HardConstraintTerms hard;
+  HardTerms<Kinds> hard;
   auto terms = build_connections<Policy, Kinds>(mesh, list, ms, rest, opt, &hard);
   return {with_connections(std::move(base), std::move(terms)), std::move(list), std::move(ms),
           std::move(hard)};

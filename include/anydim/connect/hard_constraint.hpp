@@ -224,12 +224,17 @@ struct hard_terms_of<ConnectionKinds<K...>> {
 };
 } // namespace detail
 
+/// The hard constraint terms of the connection kinds Kinds (one HardPointConstraint /
+/// HardCurveConstraint per kind, in Kinds' order): a model whose ConnectionKinds exclude a kind
+/// cannot hold that kind's hard connections either, and instantiates none of its stencils.
+template <class Kinds>
+using HardTerms = typename detail::hard_terms_of<Kinds>::type;
 /// The hard constraint terms for every side pair the builder makes (AllConnectionKinds).
-using HardConstraintTerms = typename detail::hard_terms_of<AllConnectionKinds>::type;
+using HardConstraintTerms = HardTerms<AllConnectionKinds>;
 
-// The functions over HardConstraintTerms below are templates over the tuple's element types (always
-// HardConstraintTerms' own): a TU that includes this header without using hard connections
-// instantiates none of the constraint stencils (they were ~40 % of a rod + shell scene's TU).
+// The functions over hard terms below are templates over the tuple's element types: a TU that
+// includes this header without using hard connections instantiates none of the constraint stencils
+// (they were ~40 % of a rod + shell scene's TU).
 
 /// Number of constraint rows of a HardConstraintTerms tuple.
 template <class... H>
@@ -306,11 +311,12 @@ bool constraint_hessian(const std::tuple<H...>& hard, const Configuration& c, co
 }
 
 /// The hard connections of a model as ImplicitEuler's equality constraints (set_constraints): the
-/// same rows and derivatives as solve_static_hard, inside every implicit Euler Newton solve.
-template <class Model>
+/// same rows and derivatives as solve_static_hard, inside every implicit Euler Newton solve. Terms
+/// is the hard-terms tuple (ConnectedModel::hard_type: HardTerms of the model's ConnectionKinds).
+template <class Model, class Terms = HardConstraintTerms>
 class HardConstraintSet final : public EqualityConstraints {
 public:
-  HardConstraintSet(const Model& model, const HardConstraintTerms& hard) : model_(&model), hard_(&hard) {}
+  HardConstraintSet(const Model& model, const Terms& hard) : model_(&model), hard_(&hard) {}
   [[nodiscard]] int rows() const override { return constraint_rows(*hard_); }
   bool evaluate(const Eigen::VectorXd& x, Eigen::VectorXd& C, Eigen::SparseMatrix<double>& J) const override {
     return evaluate_constraints(*hard_, model_->configuration(x), C, J) && C.allFinite();
@@ -326,7 +332,7 @@ public:
 
 private:
   const Model* model_;
-  const HardConstraintTerms* hard_;
+  const Terms* hard_;
 };
 
 struct HardSolveReport {
@@ -339,8 +345,8 @@ struct HardSolveReport {
 /// Static equilibrium of `model` (energy E, external force f) under the hard constraints, with the
 /// DOFs where fixed[d] != 0 held at their values in q (header comment). q is updated in place;
 /// throws solver_error when Newton does not converge.
-template <class Model>
-HardSolveReport solve_static_hard(const Model& model, const HardConstraintTerms& hard, Eigen::VectorXd& q,
+template <class Model, class... Terms>
+HardSolveReport solve_static_hard(const Model& model, const std::tuple<Terms...>& hard, Eigen::VectorXd& q,
                                   const std::vector<char>& fixed, const Eigen::VectorXd& f,
                                   int max_iterations = 100, double tolerance = 1e-10) {
   const int n = model.layout().size();

@@ -158,6 +158,9 @@ public:
                          c.theta(j.edges[0]), c.theta(j.edges[1]));
   }
 
+  /// A template (of nothing) so that the frame derivatives and the projection are instantiated only
+  /// in a TU that evaluates rod joints, not in every TU that includes this header.
+  template <int = 0>
   bool evaluate(std::size_t i, const Configuration& c, const EvalRequest& req, LocalEnergy<11>& out) const {
     const Joint& j = joints_[i];
     const RodFrames& frames = *frames_of(c);
@@ -228,6 +231,7 @@ private:
     p.twisting = T(0.5 * j.twisting) * il * dm * dm; // eq. 4.4
   }
   /// Material frame of the joint's edge k as a Dual<4> function of (edge vector b - a, theta_k).
+  template <int = 0>
   static DirectorFrame<Dual<4>> edge_frame(const Joint& j, const RodFrames& frames, int k, const Vec3& a,
                                            const Vec3& b, double theta) {
     using D = Dual<4>;

@@ -159,6 +159,9 @@ public:
     return a.theta;
   }
 
+  /// A template (of nothing) so that its derivatives and projection are instantiated only in a TU
+  /// that evaluates hinges, not in every TU that includes this header.
+  template <int = 0>
   bool evaluate(std::size_t i, const Configuration& c, const EvalRequest& req, LocalEnergy<12>& out) const {
     const Hinge& h = hinges_[i];
     const auto& v = h.vertices;

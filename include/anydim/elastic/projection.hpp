@@ -65,8 +65,14 @@ void project_psd_translation_invariant(Eigen::Matrix<double, 3 * P, 3 * P>& H, H
     }
     return q;
   }();
-  Eigen::Matrix<double, R, R> Hr = Q.transpose() * H * Q;
-  if (detail::project_psd_dynamic(Hr, mode)) H.noalias() = Q * Hr * Q.transpose();
+  // coefficient-based (lazy) products: at these sizes (e.g. 9 x 12 x 12) Eigen's default would
+  // take its blocked GEMM path, ~3 s of compile time per product shape for no run-time gain
+  const Eigen::Matrix<double, R, 3 * P> QtH = Q.transpose().lazyProduct(H);
+  Eigen::Matrix<double, R, R> Hr = QtH.lazyProduct(Q);
+  if (detail::project_psd_dynamic(Hr, mode)) {
+    const Eigen::Matrix<double, 3 * P, R> QHr = Q.lazyProduct(Hr);
+    H.noalias() = QHr.lazyProduct(Q.transpose());
+  }
 }
 
 inline const char* to_string(HessianProjection p) {

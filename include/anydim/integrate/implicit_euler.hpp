@@ -865,7 +865,7 @@ private:
 };
 
 // The entry points are defined out of the class (not implicitly inline), so an explicit
-// instantiation declaration (anydim/precompiled.hpp) keeps a TU from instantiating the Newton solver,
+// instantiation declaration (anydim/precompiled/elastic.hpp) keeps a TU from instantiating the Newton solver,
 // the assembler and every energy term behind them.
 template <class Model>
 ImplicitEuler<Model>::ImplicitEuler(Model& model, IntegratorOptions options)

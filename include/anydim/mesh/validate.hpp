@@ -15,7 +15,7 @@
 #include <anydim/mesh/quality.hpp>
 #include <anydim/mesh/simplicial_complex.hpp>
 
-#include <Eigen/Cholesky>
+#include <Eigen/LU>
 
 #include <string>
 #include <vector>
@@ -71,7 +71,10 @@ std::pair<Eigen::Matrix<double, K + 1, 1>, double> project(const SimplicialCompl
   const auto E = c.rest_edges<K>(id);
   const Vec3 x0 = c.position(c.simplex<K>(id)[0]);
   const Eigen::Matrix<double, K, K> g = E.transpose() * E;
-  const Eigen::Matrix<double, K, 1> lam = g.ldlt().solve(E.transpose() * (p - x0));
+  // g is K x K (K <= 3) and well conditioned (degenerate simplices are skipped before): Eigen's
+  // closed-form fixed-size inverse (cofactors), not a pivoting LDLT -- the same numbers, and an
+  // LDLT instantiation per K was ~1 s of every TU that includes this header
+  const Eigen::Matrix<double, K, 1> lam = g.inverse() * (E.transpose() * (p - x0));
   Eigen::Matrix<double, K + 1, 1> b;
   b[0] = 1 - lam.sum();
   b.template tail<K>() = lam;
