@@ -5,6 +5,10 @@
 // Coulomb gauge in 3D, PotentialSolver), then velocity AND Jacobian queries at random points. What a
 // user pays for several (D, N) instantiations of the interpolant and its B-spline stencils.
 #include <anydim/curlflow.hpp>
+// With anydim::precompiled (run --precompiled) the solvers and interpolants come from the library.
+#if defined(ANYDIM_PRECOMPILED) && __has_include(<anydim/precompiled/fluid.hpp>)
+#include <anydim/precompiled/fluid.hpp>
+#endif
 
 #include <algorithm>
 #include <cmath>

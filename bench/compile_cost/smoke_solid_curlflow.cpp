@@ -9,6 +9,10 @@
 #include <anydim/fluid.hpp>
 #include <anydim/fluid/solid_curlflow_interpolation.hpp>
 #include <anydim/mesh/generate.hpp>
+// With anydim::precompiled (run --precompiled) the solvers and interpolants come from the library.
+#if defined(ANYDIM_PRECOMPILED) && __has_include(<anydim/precompiled/fluid.hpp>)
+#include <anydim/precompiled/fluid.hpp>
+#endif
 
 #include <cstdio>
 #include <utility>

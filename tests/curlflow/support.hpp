@@ -2,6 +2,8 @@
 // Shared helpers of the Curl-Flow tests: random potentials / face fields, dimension and degree tags.
 #include <anydim/baseline/mac_multilinear.hpp>
 #include <anydim/curlflow.hpp>
+// linked with anydim::precompiled: the library's potential solvers, interpolants and smoke solvers
+#include <anydim/precompiled/fluid.hpp>
 
 #include <doctest/doctest.h>
 

@@ -1,6 +1,8 @@
 #pragma once
 // Shared helpers of the fluid tests.
 #include <anydim/grid/lattice.hpp>
+// linked with anydim::precompiled: the library's potential solvers, interpolants and smoke solvers
+#include <anydim/precompiled/fluid.hpp>
 
 #include "../support/dim.hpp"
 #include <cmath>

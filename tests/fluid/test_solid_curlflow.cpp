@@ -3,6 +3,7 @@
 #include <anydim/fluid.hpp>
 #include <anydim/fluid/solid_curlflow_interpolation.hpp>
 #include <anydim/grid/level_set_shapes.hpp>
+#include <anydim/precompiled/fluid.hpp>
 
 #include <doctest/doctest.h>
 

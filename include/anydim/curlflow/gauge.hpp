@@ -375,48 +375,7 @@ public:
   }
 
   /// Reconstructs psi with discrete_curl(psi) = u (the projected u with project_first).
-  const PotentialField<D, T>& solve(const FaceField<D, T>& u) {
-    if (!(u.lattice() == lat_))
-      raise<input_error>("PotentialSolver: face field lives on a different lattice");
-    report_ = PotentialReport{};
-    const FaceField<D, T>* src = &u;
-    if (opt_.project_first) {
-      auto s = timer_.scope("project");
-      if (!projection_)
-        projection_ = std::make_unique<PressureProjection<D, T>>(lat_, opt_.boundary, opt_.projection);
-      projected_ = u;
-      report_.projection = projection_->project(projected_);
-      src = &projected_;
-    } else {
-      timer_.skip("project");
-    }
-    {
-      auto s = timer_.scope("check");
-      const auto chk = validate_face_velocity(
-          *src, opt_.boundary, opt_.project_first ? -1.0 : opt_.divergence_tolerance, opt_.wall_tolerance);
-      report_.max_speed = chk.max_speed;
-      report_.input_divergence = chk.max_divergence;
-    }
-    {
-      auto s = timer_.scope("sweep");
-      detail::cf::sweep_into(*src, psi_);
-    }
-    if constexpr (D == 3) {
-      {
-        auto s = timer_.scope("boundary fix");
-        if (!boundary_fix_) boundary_fix_.emplace(lat_, opt_.boundary); // once: the tree / factor
-        phi_bc_ = boundary_fix_->apply(psi_);
-      }
-      if (gauge_) {
-        auto s = timer_.scope("gauge");
-        report_.gauge = gauge_->correct(psi_, opt_.warm_start);
-        timer_.add_iterations("gauge", report_.gauge.iterations);
-      } else {
-        timer_.skip("gauge");
-      }
-    }
-    return psi_;
-  }
+  const PotentialField<D, T>& solve(const FaceField<D, T>& u);
 
   [[nodiscard]] const PotentialField<D, T>& potential() const { return psi_; }
   [[nodiscard]] PotentialField<D, T>& potential() { return psi_; }
@@ -441,5 +400,49 @@ private:
   PotentialReport report_{};
   StageTimer timer_;
 };
+
+template <int D, class T>
+requires GridDimension<D> && Real<T>
+const PotentialField<D, T>& PotentialSolver<D, T>::solve(const FaceField<D, T>& u) {
+  if (!(u.lattice() == lat_)) raise<input_error>("PotentialSolver: face field lives on a different lattice");
+  report_ = PotentialReport{};
+  const FaceField<D, T>* src = &u;
+  if (opt_.project_first) {
+    auto s = timer_.scope("project");
+    if (!projection_)
+      projection_ = std::make_unique<PressureProjection<D, T>>(lat_, opt_.boundary, opt_.projection);
+    projected_ = u;
+    report_.projection = projection_->project(projected_);
+    src = &projected_;
+  } else {
+    timer_.skip("project");
+  }
+  {
+    auto s = timer_.scope("check");
+    const auto chk = validate_face_velocity(
+        *src, opt_.boundary, opt_.project_first ? -1.0 : opt_.divergence_tolerance, opt_.wall_tolerance);
+    report_.max_speed = chk.max_speed;
+    report_.input_divergence = chk.max_divergence;
+  }
+  {
+    auto s = timer_.scope("sweep");
+    detail::cf::sweep_into(*src, psi_);
+  }
+  if constexpr (D == 3) {
+    {
+      auto s = timer_.scope("boundary fix");
+      if (!boundary_fix_) boundary_fix_.emplace(lat_, opt_.boundary); // once: the tree / factor
+      phi_bc_ = boundary_fix_->apply(psi_);
+    }
+    if (gauge_) {
+      auto s = timer_.scope("gauge");
+      report_.gauge = gauge_->correct(psi_, opt_.warm_start);
+      timer_.add_iterations("gauge", report_.gauge.iterations);
+    } else {
+      timer_.skip("gauge");
+    }
+  }
+  return psi_;
+}
 
 } // namespace anydim

@@ -100,53 +100,19 @@ public:
   /// New potential samples on the same or another lattice (reuses the storage when it fits).
   void update(const PotentialField<D>& psi) { assign(psi); }
 
-  [[nodiscard]] Vec<D> velocity(const Vec<D>& x) const {
-    Vec<D> u;
-    eval<1>(x, nullptr, &u, nullptr);
-    return u;
-  }
-  [[nodiscard]] Jacobian jacobian(const Vec<D>& x) const {
-    Jacobian J;
-    eval<2>(x, nullptr, nullptr, &J);
-    return J;
-  }
-  [[nodiscard]] Sample sample(const Vec<D>& x) const {
-    Sample s;
-    eval<2>(x, nullptr, &s.velocity, &s.jacobian);
-    return s;
-  }
+  [[nodiscard]] Vec<D> velocity(const Vec<D>& x) const;
+  [[nodiscard]] Jacobian jacobian(const Vec<D>& x) const;
+  [[nodiscard]] Sample sample(const Vec<D>& x) const;
   /// The (ramped) continuous potential psi'(x): the stream function in 2D, psi in 3D.
-  [[nodiscard]] Potential potential(const Vec<D>& x) const {
-    Potential p;
-    eval<0>(x, &p, nullptr, nullptr);
-    return p;
-  }
+  [[nodiscard]] Potential potential(const Vec<D>& x) const;
 
   /// Value, gradient and Hessian of every component of psi'(x) (what the solid ramp of
   /// curlflow/solid_ramp.hpp composes with; Hessians are exactly symmetric).
-  [[nodiscard]] PotentialJet<D> potential_jet(const Vec<D>& x) const {
-    Axes ax;
-    prepare<2, true>(x, ax);
-    PotentialJet<D> out;
-    [&]<std::size_t... C>(std::index_sequence<C...>) {
-      ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), 2, true>(ax))), ...);
-    }
-    (std::make_index_sequence<components>{});
-    return out;
-  }
+  [[nodiscard]] PotentialJet<D> potential_jet(const Vec<D>& x) const;
 
   /// Value and full gradient (every axis) of every component of psi'(x), no Hessian: what the
   /// velocity of the solid ramp needs (cheaper than potential_jet).
-  [[nodiscard]] PotentialJet<D> potential_gradient(const Vec<D>& x) const {
-    Axes ax;
-    prepare<1, true>(x, ax);
-    PotentialJet<D> out;
-    [&]<std::size_t... C>(std::index_sequence<C...>) {
-      ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), 1, true>(ax))), ...);
-    }
-    (std::make_index_sequence<components>{});
-    return out;
-  }
+  [[nodiscard]] PotentialJet<D> potential_gradient(const Vec<D>& x) const;
 
   /// True when x is closer than d0 to a ramped wall (the query then pays for the correction).
   [[nodiscard]] bool in_ramp_zone(const Vec<D>& x) const {
@@ -214,51 +180,9 @@ private:
     return r;
   }
 
-  void assign(const PotentialField<D>& in) {
-    const Lattice<D>& lat = in.lattice();
-    if (in[0].ghost() >= ghost_layers) {
-      psi_ = in;
-    } else {
-      if (!(psi_.lattice() == lat) || psi_[0].ghost() != ghost_layers)
-        psi_ = PotentialField<D>(lat, ghost_layers);
-      for (int c = 0; c < components; ++c) {
-        auto& f = psi_[c];
-        const auto& g = in[c];
-        g.for_each([&](const IVec<D>& i) { f(i) = g(i); });
-      }
-    }
-    setup();
-  }
+  void assign(const PotentialField<D>& in);
 
-  void setup() {
-    const Lattice<D>& lat = psi_.lattice();
-    for (int c = 0; c < components; ++c)
-      psi_[c].for_each([&](const IVec<D>& i) {
-        if (!std::isfinite(psi_[c](i)))
-          raise<input_error>("CurlFlow: potential sample ", psi_[c](i), " of component ", c, " at ",
-                             detail::cf::index_string<D>(i), " is not finite");
-      });
-    fill_ghost_layers(psi_, opt_.extrapolation);
-    d0_ = opt_.influence_radius > 0 ? opt_.influence_radius : lat.h();
-    if (!std::isfinite(d0_)) raise<input_error>("CurlFlow: influence radius ", d0_, " is not finite");
-    for (int a = 0; a < D; ++a)
-      for (int s = 0; s < 2; ++s) {
-        const bool closed = opt_.boundary.closed(a, s);
-        ramped_[a][s] = closed ? opt_.ramp_closed_walls : opt_.ramp_open_walls;
-      }
-    for (int a = 0; a < D; ++a)
-      if ((ramped_[a][0] || ramped_[a][1]) && lat.cells(a) * lat.h() < 2 * d0_)
-        raise<input_error>("CurlFlow: the box is ", lat.cells(a) * lat.h(), " wide along axis ", a,
-                           ", less than twice the ramp influence radius ", d0_);
-    for (int c = 0; c < components; ++c)
-      for (int a = 0; a < D; ++a)
-        stride_[c][a] = psi_[c].stride(a);
-    // Ramp-zone thresholds in grid coordinates (-1 / n + 1: the wall is not ramped).
-    for (int a = 0; a < D; ++a) {
-      ramp_lo_[a] = ramped_[a][0] ? d0_ / lat.h() : -1.0;
-      ramp_hi_[a] = ramped_[a][1] ? lat.cells(a) - d0_ / lat.h() : lat.cells(a) + 1.0;
-    }
-  }
+  void setup();
 
   static void store_jet(PotentialJet<D>& out, int c, const Jet& j) {
     out.value[c] = j.v;
@@ -473,5 +397,108 @@ private:
   std::array<std::array<std::int64_t, D>, components> stride_{};
   std::array<double, D> ramp_lo_{}, ramp_hi_{};
 };
+
+template <int D, int N, RampFunction Ramp>
+requires GridDimension<D> &&(N >= 1) Vec<D> CurlFlow<D, N, Ramp>::velocity(const Vec<D>& x) const {
+  Vec<D> u;
+  eval<1>(x, nullptr, &u, nullptr);
+  return u;
+}
+
+template <int D, int N, RampFunction Ramp>
+requires GridDimension<D> &&(N >= 1) auto CurlFlow<D, N, Ramp>::jacobian(const Vec<D>& x) const -> Jacobian {
+  Jacobian J;
+  eval<2>(x, nullptr, nullptr, &J);
+  return J;
+}
+
+template <int D, int N, RampFunction Ramp>
+requires GridDimension<D> &&(N >= 1) auto CurlFlow<D, N, Ramp>::sample(const Vec<D>& x) const -> Sample {
+  Sample s;
+  eval<2>(x, nullptr, &s.velocity, &s.jacobian);
+  return s;
+}
+
+template <int D, int N, RampFunction Ramp>
+requires GridDimension<D> &&(N >= 1) auto CurlFlow<D, N, Ramp>::potential(const Vec<D>& x) const
+    -> Potential {
+  Potential p;
+  eval<0>(x, &p, nullptr, nullptr);
+  return p;
+}
+
+template <int D, int N, RampFunction Ramp>
+requires GridDimension<D> &&
+    (N >= 1) PotentialJet<D> CurlFlow<D, N, Ramp>::potential_jet(const Vec<D>& x) const {
+  Axes ax;
+  prepare<2, true>(x, ax);
+  PotentialJet<D> out;
+  [&]<std::size_t... C>(std::index_sequence<C...>) {
+    ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), 2, true>(ax))), ...);
+  }
+  (std::make_index_sequence<components>{});
+  return out;
+}
+
+template <int D, int N, RampFunction Ramp>
+requires GridDimension<D> &&
+    (N >= 1) PotentialJet<D> CurlFlow<D, N, Ramp>::potential_gradient(const Vec<D>& x) const {
+  Axes ax;
+  prepare<1, true>(x, ax);
+  PotentialJet<D> out;
+  [&]<std::size_t... C>(std::index_sequence<C...>) {
+    ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), 1, true>(ax))), ...);
+  }
+  (std::make_index_sequence<components>{});
+  return out;
+}
+
+template <int D, int N, RampFunction Ramp>
+requires GridDimension<D> &&(N >= 1) void CurlFlow<D, N, Ramp>::assign(const PotentialField<D>& in) {
+  const Lattice<D>& lat = in.lattice();
+  if (in[0].ghost() >= ghost_layers) {
+    psi_ = in;
+  } else {
+    if (!(psi_.lattice() == lat) || psi_[0].ghost() != ghost_layers)
+      psi_ = PotentialField<D>(lat, ghost_layers);
+    for (int c = 0; c < components; ++c) {
+      auto& f = psi_[c];
+      const auto& g = in[c];
+      g.for_each([&](const IVec<D>& i) { f(i) = g(i); });
+    }
+  }
+  setup();
+}
+
+template <int D, int N, RampFunction Ramp>
+requires GridDimension<D> &&(N >= 1) void CurlFlow<D, N, Ramp>::setup() {
+  const Lattice<D>& lat = psi_.lattice();
+  for (int c = 0; c < components; ++c)
+    psi_[c].for_each([&](const IVec<D>& i) {
+      if (!std::isfinite(psi_[c](i)))
+        raise<input_error>("CurlFlow: potential sample ", psi_[c](i), " of component ", c, " at ",
+                           detail::cf::index_string<D>(i), " is not finite");
+    });
+  fill_ghost_layers(psi_, opt_.extrapolation);
+  d0_ = opt_.influence_radius > 0 ? opt_.influence_radius : lat.h();
+  if (!std::isfinite(d0_)) raise<input_error>("CurlFlow: influence radius ", d0_, " is not finite");
+  for (int a = 0; a < D; ++a)
+    for (int s = 0; s < 2; ++s) {
+      const bool closed = opt_.boundary.closed(a, s);
+      ramped_[a][s] = closed ? opt_.ramp_closed_walls : opt_.ramp_open_walls;
+    }
+  for (int a = 0; a < D; ++a)
+    if ((ramped_[a][0] || ramped_[a][1]) && lat.cells(a) * lat.h() < 2 * d0_)
+      raise<input_error>("CurlFlow: the box is ", lat.cells(a) * lat.h(), " wide along axis ", a,
+                         ", less than twice the ramp influence radius ", d0_);
+  for (int c = 0; c < components; ++c)
+    for (int a = 0; a < D; ++a)
+      stride_[c][a] = psi_[c].stride(a);
+  // Ramp-zone thresholds in grid coordinates (-1 / n + 1: the wall is not ramped).
+  for (int a = 0; a < D; ++a) {
+    ramp_lo_[a] = ramped_[a][0] ? d0_ / lat.h() : -1.0;
+    ramp_hi_[a] = ramped_[a][1] ? lat.cells(a) - d0_ / lat.h() : lat.cells(a) + 1.0;
+  }
+}
 
 } // namespace anydim

@@ -138,66 +138,16 @@ public:
 
   // ---- the stages (public: a caller may run them separately) ---------------------------------
   /// Sources and emitters. Returns the number of particles emitted.
-  std::int64_t emit(double dt) {
-    if (cfg_.sources.empty() && cfg_.emitters.empty()) {
-      timer_.skip("sources");
-      return 0;
-    }
-    auto sc = timer_.scope("sources");
-    const auto& V = geometry_->cell_fractions()[0];
-    for (const auto& s : cfg_.sources)
-      density_[0].for_each([&](const IVec<D>& i) {
-        if (V(i) <= 0.0) return;
-        const Vec<D> x = cfg_.lattice.center(all_axes<D>, i);
-        for (int a = 0; a < D; ++a)
-          if (x[a] < s.lo[a] || x[a] > s.hi[a]) return;
-        if (s.shape && !(s.shape(x) <= 0.0)) return;
-        density_[0](i) = std::max(density_[0](i), s.density);
-        temperature_[0](i) = std::max(temperature_[0](i), s.temperature);
-      });
-    std::int64_t n = 0;
-    for (auto& e : cfg_.emitters)
-      n += solid_ ? e.emit(particles_, dt, *solid_) : e.emit(particles_, dt);
-    return n;
-  }
+  std::int64_t emit(double dt);
 
   /// Gravity, buoyancy and user forces (Algorithm 1, line 2). Returns false when skipped.
-  bool apply_forces(double dt) {
-    const bool grav = cfg_.gravity.squaredNorm() > 0.0;
-    const bool buoy = (cfg_.buoyancy.alpha != 0.0 || cfg_.buoyancy.beta != 0.0) &&
-                      cfg_.buoyancy.up.squaredNorm() > 0.0 &&
-                      (density_[0].max_abs() > 0.0 ||
-                       max_abs_offset(temperature_, cfg_.buoyancy.ambient_temperature) > 0.0);
-    if (!grav && !buoy && cfg_.forces.empty()) {
-      timer_.skip("forces");
-      return false;
-    }
-    auto sc = timer_.scope("forces");
-    if (grav) add_gravity(u_, cfg_.gravity, dt);
-    if (buoy) add_buoyancy(u_, density_, temperature_, cfg_.buoyancy, dt);
-    for (const auto& f : cfg_.forces)
-      add_force(u_, f, time_, dt);
-    return true;
-  }
+  bool apply_forces(double dt);
 
   /// Cut-cell pressure projection (Algorithm 1, line 3).
-  ProjectionReport project(double dt) {
-    auto sc = timer_.scope("projection");
-    const ProjectionReport r = projection_->project(u_, p_, dt, cfg_.fluid_density);
-    timer_.add_iterations("projection", r.solve.iterations);
-    last_projection_ = r;
-    return r;
-  }
+  ProjectionReport project(double dt);
 
   /// Extrapolates the projected velocities into solid faces (no-op without a solid).
-  void extrapolate() {
-    if (!solid_ || cfg_.extrapolation_layers <= 0) {
-      timer_.skip("extrapolation");
-      return;
-    }
-    auto sc = timer_.scope("extrapolation");
-    extrapolate_velocity(u_, projection_->face_weights(), cfg_.extrapolation_layers);
-  }
+  void extrapolate();
 
   /// Builds the interpolant from the projected velocities and advects the particles through it
   /// (Algorithm 1, lines 4-8). Skipped (with "psi construction") when there are no active particles.
@@ -232,29 +182,11 @@ public:
   }
 
   /// Density and temperature through the projected velocity (skipped when both are 0 / ambient).
-  void advect_scalars(double dt) {
-    const bool has_density = density_[0].max_abs() > 0.0;
-    const bool has_temperature = max_abs_offset(temperature_, cfg_.buoyancy.ambient_temperature) > 0.0;
-    if (!has_density && !has_temperature) {
-      timer_.skip("scalar advection");
-      return;
-    }
-    auto sc = timer_.scope("scalar advection");
-    const MacMultilinear<D> v(u_);
-    if (has_density) advect_scalar(density_, v, dt, cfg_.scalar_advection);
-    if (has_temperature) advect_scalar(temperature_, v, dt, cfg_.scalar_advection);
-  }
+  void advect_scalars(double dt);
 
   /// Velocity self-advection (Algorithm 1, line 10); skipped for a field at rest or when
   /// config().advect_velocity is false.
-  void advect_velocity(double dt) {
-    if (!cfg_.advect_velocity || u_.max_abs() == 0.0) {
-      timer_.skip("velocity advection");
-      return;
-    }
-    auto sc = timer_.scope("velocity advection");
-    anydim::advect_velocity(u_, dt, cfg_.velocity_advection);
-  }
+  void advect_velocity(double dt);
 
   // ---- state ------------------------------------------------------------------------------------
   [[nodiscard]] const SmokeConfig<D>& config() const { return cfg_; }
@@ -281,29 +213,8 @@ public:
   [[nodiscard]] long steps() const { return steps_; }
 
 private:
-  void init(std::unique_ptr<NodeLevelSet<D>> solid) {
-    solid_ = std::move(solid);
-    if (!(cfg_.fluid_density > 0.0) || !std::isfinite(cfg_.fluid_density))
-      raise<input_error>("SmokeSolver: fluid density ", cfg_.fluid_density, " is not positive");
-    for (int a = 0; a < D; ++a) {
-      require_finite(cfg_.gravity[a], "SmokeSolver: gravity");
-      require_finite(cfg_.buoyancy.up[a], "SmokeSolver: buoyancy up vector");
-    }
-    geometry_ = solid_ ? std::make_unique<CutCellGeometry<D>>(*solid_)
-                       : std::make_unique<CutCellGeometry<D>>(cfg_.lattice);
-    projection_ =
-        std::make_unique<CutCellProjection<D>>(*geometry_, cfg_.walls, cfg_.wall_velocity, cfg_.projection);
-    u_ = FaceField<D>(cfg_.lattice);
-    p_ = CellField<D>(cfg_.lattice);
-    density_ = CellField<D>(cfg_.lattice);
-    temperature_ = CellField<D>(cfg_.lattice, 0, cfg_.buoyancy.ambient_temperature);
-    projection_->apply_face_conditions(u_);
-  }
-  static double max_abs_offset(const CellField<D>& f, double ref) {
-    double m = 0.0;
-    f[0].for_each([&](const IVec<D>& i) { m = std::max(m, std::abs(f[0](i) - ref)); });
-    return m;
-  }
+  void init(std::unique_ptr<NodeLevelSet<D>> solid);
+  static double max_abs_offset(const CellField<D>& f, double ref);
 
   SmokeConfig<D> cfg_;
   std::unique_ptr<NodeLevelSet<D>> solid_;
@@ -318,5 +229,123 @@ private:
   double time_ = 0.0;
   long steps_ = 0;
 };
+
+template <int D>
+requires GridDimension<D> std::int64_t SmokeSolver<D>::emit(double dt) {
+  if (cfg_.sources.empty() && cfg_.emitters.empty()) {
+    timer_.skip("sources");
+    return 0;
+  }
+  auto sc = timer_.scope("sources");
+  const auto& V = geometry_->cell_fractions()[0];
+  for (const auto& s : cfg_.sources)
+    density_[0].for_each([&](const IVec<D>& i) {
+      if (V(i) <= 0.0) return;
+      const Vec<D> x = cfg_.lattice.center(all_axes<D>, i);
+      for (int a = 0; a < D; ++a)
+        if (x[a] < s.lo[a] || x[a] > s.hi[a]) return;
+      if (s.shape && !(s.shape(x) <= 0.0)) return;
+      density_[0](i) = std::max(density_[0](i), s.density);
+      temperature_[0](i) = std::max(temperature_[0](i), s.temperature);
+    });
+  std::int64_t n = 0;
+  for (auto& e : cfg_.emitters)
+    n += solid_ ? e.emit(particles_, dt, *solid_) : e.emit(particles_, dt);
+  return n;
+}
+
+template <int D>
+requires GridDimension<D>
+bool SmokeSolver<D>::apply_forces(double dt) {
+  const bool grav = cfg_.gravity.squaredNorm() > 0.0;
+  const bool buoy =
+      (cfg_.buoyancy.alpha != 0.0 || cfg_.buoyancy.beta != 0.0) && cfg_.buoyancy.up.squaredNorm() > 0.0 &&
+      (density_[0].max_abs() > 0.0 || max_abs_offset(temperature_, cfg_.buoyancy.ambient_temperature) > 0.0);
+  if (!grav && !buoy && cfg_.forces.empty()) {
+    timer_.skip("forces");
+    return false;
+  }
+  auto sc = timer_.scope("forces");
+  if (grav) add_gravity(u_, cfg_.gravity, dt);
+  if (buoy) add_buoyancy(u_, density_, temperature_, cfg_.buoyancy, dt);
+  for (const auto& f : cfg_.forces)
+    add_force(u_, f, time_, dt);
+  return true;
+}
+
+template <int D>
+requires GridDimension<D> ProjectionReport SmokeSolver<D>::project(double dt) {
+  auto sc = timer_.scope("projection");
+  const ProjectionReport r = projection_->project(u_, p_, dt, cfg_.fluid_density);
+  timer_.add_iterations("projection", r.solve.iterations);
+  last_projection_ = r;
+  return r;
+}
+
+template <int D>
+requires GridDimension<D>
+void SmokeSolver<D>::extrapolate() {
+  if (!solid_ || cfg_.extrapolation_layers <= 0) {
+    timer_.skip("extrapolation");
+    return;
+  }
+  auto sc = timer_.scope("extrapolation");
+  extrapolate_velocity(u_, projection_->face_weights(), cfg_.extrapolation_layers);
+}
+
+template <int D>
+requires GridDimension<D>
+void SmokeSolver<D>::advect_scalars(double dt) {
+  const bool has_density = density_[0].max_abs() > 0.0;
+  const bool has_temperature = max_abs_offset(temperature_, cfg_.buoyancy.ambient_temperature) > 0.0;
+  if (!has_density && !has_temperature) {
+    timer_.skip("scalar advection");
+    return;
+  }
+  auto sc = timer_.scope("scalar advection");
+  const MacMultilinear<D> v(u_);
+  if (has_density) advect_scalar(density_, v, dt, cfg_.scalar_advection);
+  if (has_temperature) advect_scalar(temperature_, v, dt, cfg_.scalar_advection);
+}
+
+template <int D>
+requires GridDimension<D>
+void SmokeSolver<D>::advect_velocity(double dt) {
+  if (!cfg_.advect_velocity || u_.max_abs() == 0.0) {
+    timer_.skip("velocity advection");
+    return;
+  }
+  auto sc = timer_.scope("velocity advection");
+  anydim::advect_velocity(u_, dt, cfg_.velocity_advection);
+}
+
+template <int D>
+requires GridDimension<D>
+void SmokeSolver<D>::init(std::unique_ptr<NodeLevelSet<D>> solid) {
+  solid_ = std::move(solid);
+  if (!(cfg_.fluid_density > 0.0) || !std::isfinite(cfg_.fluid_density))
+    raise<input_error>("SmokeSolver: fluid density ", cfg_.fluid_density, " is not positive");
+  for (int a = 0; a < D; ++a) {
+    require_finite(cfg_.gravity[a], "SmokeSolver: gravity");
+    require_finite(cfg_.buoyancy.up[a], "SmokeSolver: buoyancy up vector");
+  }
+  geometry_ = solid_ ? std::make_unique<CutCellGeometry<D>>(*solid_)
+                     : std::make_unique<CutCellGeometry<D>>(cfg_.lattice);
+  projection_ =
+      std::make_unique<CutCellProjection<D>>(*geometry_, cfg_.walls, cfg_.wall_velocity, cfg_.projection);
+  u_ = FaceField<D>(cfg_.lattice);
+  p_ = CellField<D>(cfg_.lattice);
+  density_ = CellField<D>(cfg_.lattice);
+  temperature_ = CellField<D>(cfg_.lattice, 0, cfg_.buoyancy.ambient_temperature);
+  projection_->apply_face_conditions(u_);
+}
+
+template <int D>
+requires GridDimension<D>
+double SmokeSolver<D>::max_abs_offset(const CellField<D>& f, double ref) {
+  double m = 0.0;
+  f[0].for_each([&](const IVec<D>& i) { m = std::max(m, std::abs(f[0](i) - ref)); });
+  return m;
+}
 
 } // namespace anydim

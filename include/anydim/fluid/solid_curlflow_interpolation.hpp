@@ -26,28 +26,7 @@ public:
       : base_(lat, walls), solids_(std::move(solids)), opt_(options) {}
 
   /// Builds the field of the context's projected fluxes. Throws input_error in 3D without a surface.
-  Field operator()(const InterpolantContext<D>& c) {
-    auto flow = base_(c);
-    auto sc = c.timer.scope("solid potentials");
-    if (solids_.empty()) {
-      if constexpr (D == 2) {
-        if (c.solid) solids_ = SolidBoundary<D>::from_level_set(*c.solid);
-      } else {
-        if (c.solid)
-          raise<input_error>(
-              "SolidCurlFlowInterpolation: a 3D solid needs its triangle mesh (SolidBoundary::mesh)");
-      }
-    }
-    // A static solid: the closest-point structure and the factorization of eq. 12.11 are built on
-    // the first step and shared by every later field (only the vertex potentials change).
-    if (geometry_) {
-      const Lattice<D> lat = flow.lattice();
-      return Field(CurlFlowPotential<D, N>{std::move(flow)}, *geometry_, lat, opt_);
-    }
-    Field f = with_solids(std::move(flow), solids_, opt_);
-    geometry_ = f.geometry();
-    return f;
-  }
+  Field operator()(const InterpolantContext<D>& c);
 
   [[nodiscard]] const CurlFlowInterpolation<D, N>& base() const { return base_; }
   [[nodiscard]] const SolidBoundary<D>& solids() const { return solids_; }
@@ -58,5 +37,30 @@ private:
   SolidRampOptions opt_;
   std::optional<SolidRampGeometry<D>> geometry_;
 };
+
+template <int D, int N>
+requires GridDimension<D> &&
+    (N >= 1) auto SolidCurlFlowInterpolation<D, N>::operator()(const InterpolantContext<D>& c) -> Field {
+  auto flow = base_(c);
+  auto sc = c.timer.scope("solid potentials");
+  if (solids_.empty()) {
+    if constexpr (D == 2) {
+      if (c.solid) solids_ = SolidBoundary<D>::from_level_set(*c.solid);
+    } else {
+      if (c.solid)
+        raise<input_error>(
+            "SolidCurlFlowInterpolation: a 3D solid needs its triangle mesh (SolidBoundary::mesh)");
+    }
+  }
+  // A static solid: the closest-point structure and the factorization of eq. 12.11 are built on
+  // the first step and shared by every later field (only the vertex potentials change).
+  if (geometry_) {
+    const Lattice<D> lat = flow.lattice();
+    return Field(CurlFlowPotential<D, N>{std::move(flow)}, *geometry_, lat, opt_);
+  }
+  Field f = with_solids(std::move(flow), solids_, opt_);
+  geometry_ = f.geometry();
+  return f;
+}
 
 } // namespace anydim
