@@ -13,6 +13,8 @@
 #include <anydim/fluid/curlflow_interpolation.hpp>
 #include <anydim/particles/metrics.hpp>
 #include <anydim/particles/seeding.hpp>
+// with anydim::precompiled (the test build): the solvers and interpolants come from the library
+#include <anydim/precompiled/fluid.hpp>
 
 #include "harness.hpp"
 #include "png.hpp"

@@ -11,6 +11,9 @@
 //     smooth  Fig. 13.1: time-dependent flow past a disk, 60 x 20 (180 x 60 without --quick)
 //     jagged  Fig. 13.2: jagged obstacles (triangle, square, pentagon), 50 x 25 (150 x 75)
 //     tunnel  Fig. 13.5: time-dependent wind tunnel past a sphere, 40 x 20 x 20 (80 x 40 x 40)
+// with anydim::precompiled (the test build): the solvers and interpolants come from the library
+#include <anydim/precompiled/fluid.hpp>
+
 #include "obstacle_scenes.hpp"
 
 using namespace anydim;

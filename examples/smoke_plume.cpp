@@ -17,6 +17,8 @@
 #include <anydim/fluid.hpp>
 #include <anydim/fluid/curlflow_interpolation.hpp>
 #include <anydim/mesh/io/ply.hpp>
+// with anydim::precompiled (the test build): the solvers and interpolants come from the library
+#include <anydim/precompiled/fluid.hpp>
 
 #include "harness.hpp"
 #include "png.hpp"
