@@ -184,6 +184,19 @@ private:
 
   void setup();
 
+  /// Every component's jet of psi'(x) to derivative order Order (1: gradient, 2: + Hessian).
+  template <int Order>
+  PotentialJet<D> jets(const Vec<D>& x) const {
+    Axes ax;
+    prepare<Order, true>(x, ax);
+    PotentialJet<D> out;
+    [&]<std::size_t... C>(std::index_sequence<C...>) {
+      ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), Order, true>(ax))), ...);
+    }
+    (std::make_index_sequence<components>{});
+    return out;
+  }
+
   static void store_jet(PotentialJet<D>& out, int c, const Jet& j) {
     out.value[c] = j.v;
     for (int b = 0; b < D; ++b) {
@@ -430,27 +443,13 @@ requires GridDimension<D> &&(N >= 1) auto CurlFlow<D, N, Ramp>::potential(const 
 template <int D, int N, RampFunction Ramp>
 requires GridDimension<D> &&
     (N >= 1) PotentialJet<D> CurlFlow<D, N, Ramp>::potential_jet(const Vec<D>& x) const {
-  Axes ax;
-  prepare<2, true>(x, ax);
-  PotentialJet<D> out;
-  [&]<std::size_t... C>(std::index_sequence<C...>) {
-    ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), 2, true>(ax))), ...);
-  }
-  (std::make_index_sequence<components>{});
-  return out;
+  return jets<2>(x);
 }
 
 template <int D, int N, RampFunction Ramp>
 requires GridDimension<D> &&
     (N >= 1) PotentialJet<D> CurlFlow<D, N, Ramp>::potential_gradient(const Vec<D>& x) const {
-  Axes ax;
-  prepare<1, true>(x, ax);
-  PotentialJet<D> out;
-  [&]<std::size_t... C>(std::index_sequence<C...>) {
-    ((store_jet(out, static_cast<int>(C), component_jet<static_cast<int>(C), 1, true>(ax))), ...);
-  }
-  (std::make_index_sequence<components>{});
-  return out;
+  return jets<1>(x);
 }
 
 template <int D, int N, RampFunction Ramp>

@@ -14,21 +14,20 @@
 #include <anydim/fluid/curlflow_interpolation.hpp>
 #include <anydim/fluid/solid_curlflow_interpolation.hpp>
 
-// X(D) for both dimensions; X2(D, N) for the Curl-Flow orders.
+// X(D) for both dimensions.
 #define ANYDIM_PRECOMPILED_DIMS(X) X(2) X(3)
-#define ANYDIM_PRECOMPILED_CURLFLOW(X) X(2, 1) X(2, 2) X(2, 3) X(3, 1) X(3, 2) X(3, 3)
 
+// The instantiations of dimension D (Curl-Flow of orders 1..3).
 #define ANYDIM_INSTANTIATE_FLUID_DIM(EXTERN, D)                                                              \
   EXTERN template class ::anydim::PotentialSolver<D>;                                                        \
+  EXTERN template class ::anydim::CurlFlow<D, 1>;                                                            \
+  EXTERN template class ::anydim::CurlFlow<D, 2>;                                                            \
+  EXTERN template class ::anydim::CurlFlow<D, 3>;                                                            \
   EXTERN template class ::anydim::SolidCurlFlowInterpolation<D, 2>;                                          \
   EXTERN template class ::anydim::SmokeSolver<D>;
-#define ANYDIM_INSTANTIATE_CURLFLOW(EXTERN, D, N) EXTERN template class ::anydim::CurlFlow<D, N>;
 
 #if defined(ANYDIM_PRECOMPILED) && !defined(ANYDIM_PRECOMPILED_BUILDING)
 #define ANYDIM_EXTERN_FLUID_DIM(D) ANYDIM_INSTANTIATE_FLUID_DIM(extern, D)
-#define ANYDIM_EXTERN_CURLFLOW(D, N) ANYDIM_INSTANTIATE_CURLFLOW(extern, D, N)
 ANYDIM_PRECOMPILED_DIMS(ANYDIM_EXTERN_FLUID_DIM)
-ANYDIM_PRECOMPILED_CURLFLOW(ANYDIM_EXTERN_CURLFLOW)
 #undef ANYDIM_EXTERN_FLUID_DIM
-#undef ANYDIM_EXTERN_CURLFLOW
 #endif
