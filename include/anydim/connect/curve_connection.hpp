@@ -102,18 +102,12 @@ public:
     return curve_angle<double>(f[0], f[1], 0.0);
   }
 
+  // Defined out of the class (not implicitly inline): anydim/precompiled/elastic.hpp declares their
+  // instantiations for the builder's kinds extern, so a TU evaluating a stencil directly reuses them.
   bool evaluate(std::size_t i, const Configuration& c, const EvalRequest& req,
-                LocalEnergy<stencil_dofs>& out) const {
-    const Stencil& st = stencils_[i];
-    if (!admissible(st, c)) return false;
-    return Layout::evaluate(st.a, st.b, 1, 1, c, req, energy_of(st), out);
-  }
+                LocalEnergy<stencil_dofs>& out) const;
   /// The exact, unprojected derivatives by the direct Dual<18> chain rule (the tests' reference).
-  bool evaluate_reference(std::size_t i, const Configuration& c, LocalEnergy<stencil_dofs>& out) const {
-    const Stencil& st = stencils_[i];
-    if (!admissible(st, c)) return false;
-    return Layout::evaluate_reference(st.a, st.b, 1, 1, c, energy_of(st), out);
-  }
+  bool evaluate_reference(std::size_t i, const Configuration& c, LocalEnergy<stencil_dofs>& out) const;
 
   /// After an accepted step: delta_old <- the tracked angle at the accepted state.
   void end_step(const Configuration& c) {
@@ -144,5 +138,21 @@ private:
   std::vector<Stencil> stencils_;
   std::vector<std::array<int, stencil_dofs>> dofs_;
 };
+
+template <CurveSide A, CurveSide B, AnglePolicy Policy>
+bool CurveConnection<A, B, Policy>::evaluate(std::size_t i, const Configuration& c, const EvalRequest& req,
+                                             LocalEnergy<stencil_dofs>& out) const {
+  const Stencil& st = stencils_[i];
+  if (!admissible(st, c)) return false;
+  return Layout::evaluate(st.a, st.b, 1, 1, c, req, energy_of(st), out);
+}
+
+template <CurveSide A, CurveSide B, AnglePolicy Policy>
+bool CurveConnection<A, B, Policy>::evaluate_reference(std::size_t i, const Configuration& c,
+                                                       LocalEnergy<stencil_dofs>& out) const {
+  const Stencil& st = stencils_[i];
+  if (!admissible(st, c)) return false;
+  return Layout::evaluate_reference(st.a, st.b, 1, 1, c, energy_of(st), out);
+}
 
 } // namespace anydim

@@ -144,18 +144,12 @@ public:
     return {twist_energy<double>(stencils_[i], f[0], f[1]), bending_energy<double>(stencils_[i], f[0], f[1])};
   }
 
+  // Defined out of the class (not implicitly inline): anydim/precompiled/elastic.hpp declares their
+  // instantiations for the builder's kinds extern, so a TU evaluating a stencil directly reuses them.
   bool evaluate(std::size_t i, const Configuration& c, const EvalRequest& req,
-                LocalEnergy<stencil_dofs>& out) const {
-    const Stencil& st = stencils_[i];
-    if (!admissible(st, c)) return false;
-    return Layout::evaluate(st.a, st.b, st.sign_a, st.sign_b, c, req, energy_of(st), out);
-  }
+                LocalEnergy<stencil_dofs>& out) const;
   /// The exact, unprojected derivatives by the direct Dual<18> chain rule (the tests' reference).
-  bool evaluate_reference(std::size_t i, const Configuration& c, LocalEnergy<stencil_dofs>& out) const {
-    const Stencil& st = stencils_[i];
-    if (!admissible(st, c)) return false;
-    return Layout::evaluate_reference(st.a, st.b, st.sign_a, st.sign_b, c, energy_of(st), out);
-  }
+  bool evaluate_reference(std::size_t i, const Configuration& c, LocalEnergy<stencil_dofs>& out) const;
 
   /// After an accepted step: delta_old <- the tracked angle at the accepted state (§5.1.1).
   void end_step(const Configuration& c) {
@@ -209,5 +203,21 @@ private:
   std::vector<Stencil> stencils_;
   std::vector<std::array<int, stencil_dofs>> dofs_;
 };
+
+template <PointSide A, PointSide B, AnglePolicy Policy>
+bool PointConnection<A, B, Policy>::evaluate(std::size_t i, const Configuration& c, const EvalRequest& req,
+                                             LocalEnergy<stencil_dofs>& out) const {
+  const Stencil& st = stencils_[i];
+  if (!admissible(st, c)) return false;
+  return Layout::evaluate(st.a, st.b, st.sign_a, st.sign_b, c, req, energy_of(st), out);
+}
+
+template <PointSide A, PointSide B, AnglePolicy Policy>
+bool PointConnection<A, B, Policy>::evaluate_reference(std::size_t i, const Configuration& c,
+                                                       LocalEnergy<stencil_dofs>& out) const {
+  const Stencil& st = stencils_[i];
+  if (!admissible(st, c)) return false;
+  return Layout::evaluate_reference(st.a, st.b, st.sign_a, st.sign_b, c, energy_of(st), out);
+}
 
 } // namespace anydim

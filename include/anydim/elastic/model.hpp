@@ -19,6 +19,23 @@
 namespace anydim {
 
 template <EnergyTerm... Terms>
+class ElasticModel;
+
+// The bodies of ElasticModel's serial diagnostics and end_step: function templates defined below
+// (not implicitly inline members), so an explicit instantiation declaration for a model
+// (anydim/precompiled/elastic.hpp) keeps their instantiation -- every term's evaluate -- out of the
+// user's TU.
+template <class Model>
+double model_energy(const Model& m, const Eigen::VectorXd& q);
+template <class Model>
+Eigen::VectorXd model_gradient(const Model& m, const Eigen::VectorXd& q);
+template <class Model>
+Eigen::SparseMatrix<double> model_hessian(const Model& m, const Eigen::VectorXd& q,
+                                          HessianProjection projection);
+template <class Model>
+void model_end_step(Model& m, const Eigen::VectorXd& q);
+
+template <EnergyTerm... Terms>
 class ElasticModel {
 public:
   using terms_type = std::tuple<Terms...>;
@@ -86,77 +103,85 @@ public:
   }
 
   /// Total elastic energy at q (serial; the integrator assembles in parallel).
-  [[nodiscard]] double energy(const Eigen::VectorXd& q) const {
-    const Configuration c = configuration(q);
-    double e = 0.0;
-    for_each_term([&](const auto& t) {
-      using T = std::decay_t<decltype(t)>;
-      LocalEnergy<T::stencil_dofs> out;
-      const EvalRequest req{EvalOrder::value, HessianProjection::none};
-      for (std::size_t i = 0; i < t.size(); ++i) {
-        if (!t.evaluate(i, c, req, out))
-          raise<input_error>("ElasticModel::energy: stencil ", i, " is not admissible at this configuration");
-        e += out.value;
-      }
-    });
-    return e;
-  }
-
+  [[nodiscard]] double energy(const Eigen::VectorXd& q) const { return model_energy(*this, q); }
   /// Gradient of the total elastic energy at q (serial; for diagnostics and tests).
-  [[nodiscard]] Eigen::VectorXd gradient(const Eigen::VectorXd& q) const {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(layout_.size());
-    visit_stencils(q, EvalOrder::gradient, HessianProjection::none, [&](const auto& dofs, const auto& e) {
-      for (std::size_t a = 0; a < dofs.size(); ++a)
-        g[dofs[a]] += e.gradient[static_cast<Eigen::Index>(a)];
-    });
-    return g;
-  }
-
+  [[nodiscard]] Eigen::VectorXd gradient(const Eigen::VectorXd& q) const { return model_gradient(*this, q); }
   /// Full symmetric Hessian of the elastic energy at q over all DOFs (serial; for diagnostics,
   /// stability analysis and tests), each stencil projected as `projection` says.
   [[nodiscard]] Eigen::SparseMatrix<double>
   hessian(const Eigen::VectorXd& q, HessianProjection projection = HessianProjection::none) const {
-    std::vector<Eigen::Triplet<double>> trip;
-    visit_stencils(q, EvalOrder::hessian, projection, [&](const auto& dofs, const auto& e) {
-      for (std::size_t a = 0; a < dofs.size(); ++a)
-        for (std::size_t b = 0; b < dofs.size(); ++b)
-          trip.emplace_back(dofs[a], dofs[b],
-                            e.hessian(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)));
-    });
-    Eigen::SparseMatrix<double> H(layout_.size(), layout_.size());
-    H.setFromTriplets(trip.begin(), trip.end());
-    return H;
+    return model_hessian(*this, q, projection);
   }
-
   /// After an accepted step at q: transport the rod frames (if any), then every term's end_step.
-  void end_step(const Eigen::VectorXd& q) {
-    if constexpr (has_rods) frames_.update([&](int v) -> Vec3 { return q.segment<3>(3 * v); });
-    const Configuration c = configuration(q);
-    for_each_term([&](auto& t) { anydim::end_step(t, c); });
-  }
+  void end_step(const Eigen::VectorXd& q) { model_end_step(*this, q); }
 
 private:
-  template <class F>
-  void visit_stencils(const Eigen::VectorXd& q, EvalOrder order, HessianProjection projection, F&& f) const {
-    const Configuration c = configuration(q);
-    for_each_term([&](const auto& t) {
-      using T = std::decay_t<decltype(t)>;
-      LocalEnergy<T::stencil_dofs> out;
-      const EvalRequest req{order, projection};
-      for (std::size_t i = 0; i < t.size(); ++i) {
-        if (!t.evaluate(i, c, req, out))
-          raise<input_error>("ElasticModel: stencil ", i, " is not admissible at this configuration");
-        f(t.dofs(i), out);
-      }
-    });
-  }
-
   DofLayout layout_;
   Eigen::VectorXd q0_;
   Eigen::VectorXd mass_;
   terms_type terms_;
   RodFrames frames_;
 };
+
+namespace detail {
+/// f(dofs, local) for every stencil of every term of m at q, evaluated to `order`.
+template <class Model, class F>
+void visit_stencils(const Model& m, const Eigen::VectorXd& q, EvalOrder order, HessianProjection projection,
+                    F&& f) {
+  const Configuration c = m.configuration(q);
+  m.for_each_term([&](const auto& t) {
+    using T = std::decay_t<decltype(t)>;
+    LocalEnergy<T::stencil_dofs> out;
+    const EvalRequest req{order, projection};
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (!t.evaluate(i, c, req, out))
+        raise<input_error>("ElasticModel: stencil ", i, " is not admissible at this configuration");
+      f(t.dofs(i), out);
+    }
+  });
+}
+} // namespace detail
+
+template <class Model>
+double model_energy(const Model& m, const Eigen::VectorXd& q) {
+  double e = 0.0;
+  detail::visit_stencils(m, q, EvalOrder::value, HessianProjection::none,
+                         [&](const auto&, const auto& local) { e += local.value; });
+  return e;
+}
+
+template <class Model>
+Eigen::VectorXd model_gradient(const Model& m, const Eigen::VectorXd& q) {
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(m.layout().size());
+  detail::visit_stencils(m, q, EvalOrder::gradient, HessianProjection::none,
+                         [&](const auto& dofs, const auto& e) {
+                           for (std::size_t a = 0; a < dofs.size(); ++a)
+                             g[dofs[a]] += e.gradient[static_cast<Eigen::Index>(a)];
+                         });
+  return g;
+}
+
+template <class Model>
+Eigen::SparseMatrix<double> model_hessian(const Model& m, const Eigen::VectorXd& q,
+                                          HessianProjection projection) {
+  std::vector<Eigen::Triplet<double>> trip;
+  detail::visit_stencils(m, q, EvalOrder::hessian, projection, [&](const auto& dofs, const auto& e) {
+    for (std::size_t a = 0; a < dofs.size(); ++a)
+      for (std::size_t b = 0; b < dofs.size(); ++b)
+        trip.emplace_back(dofs[a], dofs[b],
+                          e.hessian(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)));
+  });
+  Eigen::SparseMatrix<double> H(m.layout().size(), m.layout().size());
+  H.setFromTriplets(trip.begin(), trip.end());
+  return H;
+}
+
+template <class Model>
+void model_end_step(Model& m, const Eigen::VectorXd& q) {
+  if constexpr (Model::has_rods) m.frames().update([&](int v) -> Vec3 { return q.segment<3>(3 * v); });
+  const Configuration c = m.configuration(q);
+  m.for_each_term([&](auto& t) { anydim::end_step(t, c); });
+}
 
 /// A model with one more energy term (e.g. a connection energy of the connect module).
 template <EnergyTerm New, EnergyTerm... Terms>
