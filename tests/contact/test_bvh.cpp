@@ -1,6 +1,7 @@
 // Broad phase and primitives: the BVH's candidate sets equal the brute-force O(n^2) sets (self and two
 // trees, after build and after refit); primitive extraction and the pair rules.
 #include <anydim/contact/bvh.hpp>
+#include <anydim/contact/mesh_primitives.hpp>
 #include <anydim/contact/primitives.hpp>
 
 #include <doctest/doctest.h>
@@ -167,4 +168,28 @@ TEST_CASE("candidate_pairs equals the brute-force set on a random moving triangl
   CHECK(C.edge_edge == ee);
   CHECK(!pt.empty());
   CHECK(!ee.empty());
+}
+
+TEST_CASE("primitives_from_complex: tet boundary + shell triangle + rod") {
+  SimplicialComplex c;
+  for (const Vec3& p : {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), Vec3(2, 0, 0),
+                        Vec3(2, 1, 0), Vec3(3, 0, 0), Vec3(4, 0, 0)})
+    c.add_vertex(p);
+  c.add<3>(Tet{0, 1, 2, 3});
+  c.add<2>(Triangle{1, 4, 5}); // a shell fin attached at vertex 1
+  const int e = c.add<1>(Edge{6, 7});
+  Material rod;
+  rod.rod_radii = {0.01, 0.02};
+  c.tag<1>(e, c.add_material(rod));
+  const auto P = primitives_from_complex(c, 0.5);
+  CHECK(P.triangles.size() == 5); // 4 tet faces + the shell
+  int rods = 0;
+  for (std::size_t k = 0; k < P.edges.size(); ++k)
+    if (P.edge_is_rod[k]) {
+      ++rods;
+      CHECK(P.edge_radius[k] == 0.02); // the larger semi-axis of the tagged material
+    }
+  CHECK(rods == 1);
+  CHECK(P.edges.size() == 6 + 3 - 0 + 1 - 0); // tet edges 6, shell adds 1-4, 4-5, 5-1 (3), the rod
+  CHECK(P.component_count == 2);              // tet + shell share vertex 1; the rod is alone
 }
