@@ -76,7 +76,7 @@ TEST_CASE("Bvh: self and two-tree candidate sets equal brute force, after build 
 }
 
 TEST_CASE("make_primitives: deduplicated edges, rods, points, components") {
-  // Two triangles sharing edge (1, 2); a rod 3-4 along... a free rod 5-6 and a rod on triangle edge 0-1.
+  // Two triangles sharing edge (1, 2); a free rod 5-6 and a rod on triangle edge 0-1.
   const std::vector<std::array<int, 3>> tris{{0, 1, 2}, {1, 3, 2}};
   const std::vector<std::array<int, 2>> rods{{5, 6}, {1, 0}};
   const std::vector<double> radii{0.1, 0.05};
@@ -190,6 +190,6 @@ TEST_CASE("primitives_from_complex: tet boundary + shell triangle + rod") {
       CHECK(P.edge_radius[k] == 0.02); // the larger semi-axis of the tagged material
     }
   CHECK(rods == 1);
-  CHECK(P.edges.size() == 6 + 3 - 0 + 1 - 0); // tet edges 6, shell adds 1-4, 4-5, 5-1 (3), the rod
-  CHECK(P.component_count == 2);              // tet + shell share vertex 1; the rod is alone
+  CHECK(P.edges.size() == 10);   // 6 tet edges, the shell's 1-4, 4-5, 5-1, the rod
+  CHECK(P.component_count == 2); // tet + shell share vertex 1; the rod is alone
 }

@@ -120,7 +120,6 @@ TEST_CASE("point_triangle_distance: degenerate triangles (collinear, repeated ve
 
 TEST_CASE("point_triangle_distance vs brute-force sampling on random and degenerate triangles") {
   std::mt19937_64 g(7);
-  int count = 0;
   for (int it = 0; it < 300; ++it) {
     Vec3 a = rnd(g), b = rnd(g), c = rnd(g), p = rnd(g);
     switch (it % 5) {
@@ -144,9 +143,7 @@ TEST_CASE("point_triangle_distance vs brute-force sampling on random and degener
     // The closest point is never farther than any sample (1e-12: rounding of the distances of O(1)
     // coordinates; any real miss is at least grid-spacing sized, ~1e-3).
     CHECK(std::sqrt(r.d2) <= sampled_triangle(p, a, b, c, 200) + 1e-12);
-    ++count;
   }
-  CHECK(count == 300);
 }
 
 TEST_CASE("edge_edge_distance: known answers (skew, crossing, parallel, collinear, zero-length)") {
