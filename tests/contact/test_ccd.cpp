@@ -36,10 +36,22 @@ double distance_at(const Query& q, bool ee, double t) {
                       : point_triangle_distance(x[0], x[1], x[2], x[3]).d2);
 }
 
-/// The header's tightness guarantee, plus 4 eps for evaluating distance_at itself in floating point.
+/// The header's tightness guarantee sqrt(3) (d + delta_eff + 3 eps + J_t tau), plus 4 eps for
+/// evaluating distance_at itself in floating point.
 double tightness_bound(const CcdResult& r, const CcdOptions& o) {
   const double delta = std::max(o.tolerance, 4 * r.error_bound);
-  return std::sqrt(3.0) * (o.thickness + delta + 3 * r.error_bound) + 4 * r.error_bound;
+  return std::sqrt(3.0) *
+             (o.thickness + delta + 3 * r.error_bound + r.time_derivative_bound * o.time_tolerance) +
+         4 * r.error_bound;
+}
+
+/// J_t recomputed from the query (at most twice the largest displacement component, header comment):
+/// the bound the result reports must not exceed it.
+double max_time_derivative(const Query& q) {
+  double m = 0;
+  for (std::size_t i = 0; i < 4; ++i)
+    m = std::max(m, (q.x1[i] - q.x0[i]).cwiseAbs().maxCoeff());
+  return 6 * m; // EE: two displacements (2 m); VF: three differences of displacements, each <= 2 m
 }
 
 /// Hit, toi <= t_star, and (when not capped) the tightness bound at toi.
@@ -68,8 +80,9 @@ TEST_CASE("vertex_face_ccd: hand-made hard cases") {
   SUBCASE("point falls through a static triangle at t* = 0.5") {
     const auto q = vf_static(Vec3(0.25, 0.25, 1), Vec3(0.25, 0.25, -1));
     check_hit(q, false, 0.5);
-    // Speed 2: the tightness bound sqrt(3)(delta + 3 eps) ~ 1.8e-6 in space is <= 1e-6 in time.
-    CHECK(run(q, false).toi >= 0.5 - 1e-6);
+    // Speed 2: the tightness bound sqrt(3)(delta + 3 eps + J_t tau) with J_t = 2, tau = 1e-6 is
+    // ~5.2e-6 in space, <= 3e-6 in time.
+    CHECK(run(q, false).toi >= 0.5 - 3e-6);
   }
   SUBCASE("root at t = 0 (the point starts on the triangle and leaves)") {
     const auto r = run(vf_static(Vec3(0.25, 0.25, 0), Vec3(0.25, 0.25, 1)), false);
@@ -137,6 +150,9 @@ TEST_CASE("vertex_face_ccd: hand-made hard cases") {
     CHECK_THROWS_AS(run(vf_static(Vec3(0, 0, 1), Vec3(INFINITY, 0, -1)), false), input_error);
     o = {};
     o.tolerance = 0;
+    CHECK_THROWS_AS(run(vf_static(Vec3(0, 0, 1), Vec3(0, 0, -1)), false, o), input_error);
+    o = {};
+    o.time_tolerance = -1;
     CHECK_THROWS_AS(run(vf_static(Vec3(0, 0, 1), Vec3(0, 0, -1)), false, o), input_error);
   }
 }
@@ -228,11 +244,8 @@ Vec3 velocity(Dyadic& r) {
 
 TEST_CASE("CCD on >= 10^4 generated adversarial queries: no false negative, toi <= t*, FP rate") {
   Dyadic r;
-  // Tolerance 1e-6, thickness 0 (the defaults). The iteration cap is lowered from 10^6 to 10^5: queries
-  // whose root set is a whole segment (edges collinear at t*) reach the cap whichever it is, and each
-  // capped query costs cap x ~70 ns; the cap's answer is asserted conservative like any other.
-  CcdOptions o;
-  o.max_iterations = 100000;
+  // Tolerance 1e-6, time tolerance 1e-6, thickness 0, cap 10^6: the defaults.
+  const CcdOptions o;
   long positives = 0, false_negatives = 0, late = 0, loose = 0, capped = 0;
   double capped_gap = 0; // largest t* - toi among capped answers (how early the conservative exit is)
   std::int64_t iterations = 0;
@@ -289,10 +302,14 @@ TEST_CASE("CCD on >= 10^4 generated adversarial queries: no false negative, toi 
       capped_gap = std::max(capped_gap, t_first - res.toi);
     }
     if (res.hit && !res.capped && distance_at(q, ee, res.toi) > tightness_bound(res, o)) ++loose;
+    if (res.time_derivative_bound > max_time_derivative(q)) ++loose;
   }
   CHECK(false_negatives == 0);
   CHECK(late == 0);
   CHECK(loose == 0);
+  // The collinear-at-t* family (1/8 of the positives) reached a 10^5 cap 591 times before the hull
+  // separation and the time-tolerance exit; no query reaches the cap now (deterministic input).
+  CHECK(capped == 0);
   MESSAGE("CCD positives: ", positives, " queries, ", capped, " capped (largest t* - toi when capped ",
           capped_gap, "), mean iterations ", double(iterations) / double(positives));
 
@@ -305,7 +322,7 @@ TEST_CASE("CCD on >= 10^4 generated adversarial queries: no false negative, toi 
   // moves points by rounding only (~1e-14 on these coordinates), far below the smallest gap 9.3e-10,
   // so the rotated queries are still true negatives.
   const Mat3 rot = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
-  long near_total = 0;
+  long near_total = 0, near_loose = 0, near_capped = 0;
   for (const int gap_exp : {-8, -20, -30}) {
     const double gap = std::ldexp(1.0, gap_exp);
     long hits[2] = {0, 0}, count[2] = {0, 0}, capped_near[2] = {0, 0}, uncapped_hits = 0;
@@ -347,8 +364,10 @@ TEST_CASE("CCD on >= 10^4 generated adversarial queries: no false negative, toi 
         }
       }
       const auto res = run(q, ee, o);
+      if (res.hit && !res.capped && distance_at(q, ee, res.toi) > tightness_bound(res, o)) ++near_loose;
       hits[rotated] += res.hit ? 1 : 0;
       capped_near[rotated] += res.capped ? 1 : 0;
+      near_capped += res.capped ? 1 : 0;
       uncapped_hits += res.hit && !res.capped ? 1 : 0;
       ++count[rotated];
     }
@@ -358,10 +377,13 @@ TEST_CASE("CCD on >= 10^4 generated adversarial queries: no false negative, toi 
               ": false-positive rate ", double(hits[k]) / double(count[k]), " (", hits[k], " / ", count[k],
               "), of which capped ", capped_near[k], ", tolerance ", o.tolerance);
     CHECK(count[1] > 0);
-    // gap 3.9e-3 > sqrt(3) (delta + 3 eps) ~ 1.8e-6: an uncapped hit would contradict the tightness
-    // guarantee (capped answers are only conservative: exactly parallel edges sliding at a small gap
-    // leave a 2-D set of boxes to refine and may reach the cap).
+    // gap 3.9e-3 > sqrt(3) (delta + 3 eps + J_t tau) <= 5e-4 (J_t <= 4 x 68, the largest displacement
+    // component here): an uncapped hit would contradict the tightness guarantee (capped answers are
+    // only conservative: exactly parallel edges sliding at a small gap may reach the cap).
     if (gap_exp == -8) CHECK(uncapped_hits == 0);
   }
+  CHECK(near_loose == 0);
+  CHECK(near_capped == 0); // exactly parallel edges sliding at 2^-30 reached a 10^5 cap 43 times before //
+                           // every uncapped false positive is within the tightness bound at its toi
   CHECK(positives + near_total >= 10000);
 }
