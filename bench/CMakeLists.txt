@@ -22,6 +22,18 @@ if(BUILD_TESTING OR ANYDIM_BUILD_TESTS)
       "n64_**_max_error<=1e-12"
     TIMEOUT 60)
 
+  anydim_program_test(bench_contact_ccd
+    ARGS --reps 1
+    CHECKS
+      # tight inclusion is conservative: no missed or late collision in any family (exact answers)
+      "**_ti_false_negatives==0"
+      "**_ti_late==0"
+      # near misses and parallel negatives are 2^-10 ~ 1e-3 apart, far above the tightness bound
+      # sqrt(3) (delta + 3 eps + J_t tau) <= 2e-4 on these coordinates: a hit there is a bug
+      "near_miss_ti_false_positives==0"
+      "parallel_ti_false_positives==0"
+    TIMEOUT 120)
+
   anydim_program_test(bench_connect
     ARGS --reps 1
     CHECKS
