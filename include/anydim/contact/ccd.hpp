@@ -41,8 +41,8 @@
 //     d + delta_eff + 3 eps) occurs in [toi, toi + tau]. Here eps = max over axes of the corner
 //     evaluation error bound eps_k = 64 u M_k (u = 2^-53, M_k = max |x_k| over the 8 input points),
 //     delta_eff = max(tolerance, 4 eps) (a tolerance below the rounding noise cannot be reached) and
-//     J_t = CcdResult::time_derivative_bound >= max |dF_k/dt| (at most twice the largest displacement
-//     component; the default tau = 1e-6 adds 2e-6 per unit of displacement).
+//     J_t = CcdResult::time_derivative_bound >= max |dF_k/dt| (edge-edge: at most 2x, vertex-face:
+//     6x the largest displacement component; the default tau = 1e-6 adds at most 6e-6 per unit).
 //   * CAP: after max_iterations boxes the search stops and returns hit = true, capped = true and
 //     toi = the smallest t_lo among the unresolved boxes: still conservative (no root earlier).
 //   * toi = 1 and hit = false when there is no collision. Bad input (non-finite or huge coordinates,
