@@ -107,6 +107,7 @@ function(anydim_program target)
     endforeach()
   endif()
   anydim_strict(${target})
+  anydim_use_pch(${target})
 endfunction()
 
 # ---- optional compiled mode: anydim::precompiled ---------------------------------------------------
@@ -124,6 +125,47 @@ if(ANYDIM_BUILD_PRECOMPILED)
   anydim_strict(anydim_precompiled)
   list(APPEND ANYDIM_EXPORTED anydim_precompiled)
 endif()
+
+# ---- precompiled headers for our own tests, examples and benchmarks ---------------------------------
+# Every module umbrella header (anydim/<module>.hpp) compiled once per flavour -- with the compiled
+# mode (ANYDIM_PRECOMPILED: the library's extern declarations) and header-only -- and reused by each
+# program of that flavour (clang builds the PCH with -fpch-instantiate-templates, so the
+# instantiations the headers' inline code needs are made once, too). Measured on a connect example
+# (clang 14 -O3): 15.5 -> 6.1 s CPU. Users' TUs are unaffected; the header self-containment check and
+# the must-not-compile cases do not use it.
+option(ANYDIM_PCH "Compile anydim's own tests, examples and benchmarks with a precompiled header" ON)
+file(GLOB _anydim_umbrellas CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/anydim/*.hpp)
+set(_anydim_pch_headers)
+foreach(_h ${_anydim_umbrellas})
+  get_filename_component(_hn ${_h} NAME)
+  list(APPEND _anydim_pch_headers <anydim/${_hn}>)
+endforeach()
+function(anydim_pch_host name)
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp CONTENT "// precompiled-header host\n")
+  add_library(${name} OBJECT ${CMAKE_CURRENT_BINARY_DIR}/${name}.cpp)
+  target_link_libraries(${name} PRIVATE anydim_all)
+  target_compile_definitions(${name} PRIVATE ${ARGN}) # not a link: the PCH need not wait for the library
+  anydim_strict(${name})
+  target_precompile_headers(${name} PRIVATE ${_anydim_pch_headers})
+endfunction()
+if(ANYDIM_PCH)
+  anydim_pch_host(anydim_pch_header_only)
+  if(TARGET anydim_precompiled)
+    anydim_pch_host(anydim_pch_library ANYDIM_PRECOMPILED)
+  endif()
+endif()
+# Gives `target` the precompiled header of its flavour (whether it links anydim::precompiled).
+function(anydim_use_pch target)
+  if(NOT ANYDIM_PCH)
+    return()
+  endif()
+  get_target_property(_libs ${target} LINK_LIBRARIES)
+  if(TARGET anydim_pch_library AND "anydim_precompiled" IN_LIST _libs)
+    target_precompile_headers(${target} REUSE_FROM anydim_pch_library)
+  else()
+    target_precompile_headers(${target} REUSE_FROM anydim_pch_header_only)
+  endif()
+endfunction()
 
 if(ANYDIM_BUILD_TESTS)
   enable_testing()
