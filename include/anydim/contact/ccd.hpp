@@ -66,6 +66,12 @@ struct CcdOptions {
   double tolerance = 1e-6;               ///< delta: a box is accepted once its image is this narrow [length]
   double time_tolerance = 1e-6;          ///< tau: stop once no root can precede a near contact by more
   std::int64_t max_iterations = 1000000; ///< boxes examined before the conservative early exit
+  /// false: a hit is |F|_inf <= d (a box around the primitive); true: |F|_2 <= d (the Euclidean
+  /// separation a capsule or a proximity test means). With true the hull test uses the ball's support
+  /// |n|_2 d and also runs on boxes about to be accepted, "inside" means every corner within |F|_2 <=
+  /// d + delta, and a witness needs |F|_2 <= d + delta: the primitives at toi are then at most about
+  /// d + sqrt(3) (delta + 3 eps + J_t tau) apart (the Euclidean d is not multiplied by sqrt(3)).
+  bool euclidean = false;
 };
 
 /// Outcome of one CCD query.
@@ -101,7 +107,10 @@ inline bool ccd_box_later(const CcdBox& a, const CcdBox& b) {
 /// corner values, each within eps_k of the computed one per axis, and a root needs n . F <= sum |n_k| d,
 /// so min_c fl(n . F_c) - (dot rounding, 8u sum_k |n_k F_c,k|) > sum_k |n_k| R_k proves that the box holds
 /// no root.
-inline bool ccd_hull_separated(const double (&f)[8][3], const double (&R)[3]) {
+/// With ball = {d, eps_0, eps_1, eps_2} the certificate is for the Euclidean ball |F|_2 <= d instead:
+/// n . F <= |n|_2 d at a root, and the exact corners are within eps_k of the computed ones, so
+/// min_c fl(n . F_c) - 8u sum_k |n_k F_c,k| > |n|_2 d + sum_k |n_k| eps_k (rounded up) separates.
+inline bool ccd_hull_separated(const double (&f)[8][3], const double (&R)[3], const double* ball = nullptr) {
   constexpr double unit = 0x1p-53;
   auto dot = [](const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
   double x[3] = {f[0][0], f[0][1], f[0][2]};
@@ -136,7 +145,11 @@ inline bool ccd_hull_separated(const double (&f)[8][3], const double (&R)[3]) {
     xx = dot(x, x);
   }
   if (!(xx > 1e-200)) return false; // tiny n: products could underflow; keep the box (conservative)
-  const double rhs = (std::abs(x[0]) * R[0] + std::abs(x[1]) * R[1] + std::abs(x[2]) * R[2]) * (1 + 8 * unit);
+  const double rhs =
+      ball ? (std::sqrt(xx) * ball[0] * (1 + 4 * unit) + std::abs(x[0]) * ball[1] + std::abs(x[1]) * ball[2] +
+              std::abs(x[2]) * ball[3]) *
+                 (1 + 8 * unit)
+           : (std::abs(x[0]) * R[0] + std::abs(x[1]) * R[1] + std::abs(x[2]) * R[2]) * (1 + 8 * unit);
   for (int c = 0; c < 8; ++c) {
     const double mag = std::abs(x[0] * f[c][0]) + std::abs(x[1] * f[c][1]) + std::abs(x[2] * f[c][2]);
     if (!(dot(x, f[c]) - 8 * unit * mag > rhs)) return false;
@@ -180,6 +193,10 @@ CcdResult tight_inclusion(const CcdInput& in, const CcdOptions& opt) {
     A[k] = opt.thickness + delta;
     W[k] = (opt.thickness + delta - eps[k]) * (1 - 8 * unit);
   }
+  // Euclidean variant: the ball certificate, and a witness radius with |F_exact|_2 <= d + delta.
+  const double ball[4] = {opt.thickness, eps[0], eps[1], eps[2]};
+  const double eps2 = std::sqrt(eps[0] * eps[0] + eps[1] * eps[1] + eps[2] * eps[2]);
+  const double W2 = std::max(0.0, (opt.thickness + delta - eps2) * (1 - 8 * unit));
 
   double x0[4][3], d[4][3];
   for (std::size_t i = 0; i < 4; ++i)
@@ -266,8 +283,10 @@ CcdResult tight_inclusion(const CcdInput& in, const CcdOptions& opt) {
       const double uc = (c & 2) ? b.u1 : b.u0, vc = (c & 1) ? b.v1 : b.v0;
       // VF: fl(u + v) < 1 implies u + v < 1 exactly (rounding is monotone and 1 is a double).
       if (!EdgeEdge && !(uc + vc < 1 || uc == 0 || vc == 0)) continue;
-      if (std::abs(f[c][0]) <= W[0] && std::abs(f[c][1]) <= W[1] && std::abs(f[c][2]) <= W[2])
-        t_witness = std::min(t_witness, (c & 4) ? b.t1 : b.t0);
+      const bool near =
+          opt.euclidean ? std::sqrt(f[c][0] * f[c][0] + f[c][1] * f[c][1] + f[c][2] * f[c][2]) <= W2
+                        : std::abs(f[c][0]) <= W[0] && std::abs(f[c][1]) <= W[1] && std::abs(f[c][2]) <= W[2];
+      if (near) t_witness = std::min(t_witness, (c & 4) ? b.t1 : b.t0);
     }
     double lo[3], hi[3];
     for (int k = 0; k < 3; ++k) {
@@ -284,8 +303,15 @@ CcdResult tight_inclusion(const CcdInput& in, const CcdOptions& opt) {
       narrow = narrow && hi[k] - lo[k] <= delta;
     }
     if (!pass) continue;
+    if (opt.euclidean) { // inside the ball of radius d + delta (convex: the corners' hull is too)
+      inside = true;
+      for (int c = 0; c < 8 && inside; ++c)
+        inside = std::sqrt(f[c][0] * f[c][0] + f[c][1] * f[c][1] + f[c][2] * f[c][2]) <= A[0];
+    }
     const bool small = b.t1 - b.t0 <= tol[0] && b.u1 - b.u0 <= tol[1] && b.v1 - b.v0 <= tol[2];
-    if (!(inside || narrow || small) && ccd_hull_separated(f, R)) continue;
+    if (opt.euclidean ? ccd_hull_separated(f, R, ball)
+                      : !(inside || narrow || small) && ccd_hull_separated(f, R))
+      continue;
     // Contribution of each parameter to the image width: for multilinear F the variation along an axis
     // direction is largest on a box edge, i.e. between two corners differing in that parameter only.
     double contrib[3] = {0, 0, 0};

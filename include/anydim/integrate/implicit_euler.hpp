@@ -21,6 +21,7 @@
 // energy term's end_step hook runs (reference-twist anchors, connections' incremental angles).
 // A failed step (no convergence within max_newton_iterations, NaN, a stencil that stays
 // inadmissible) keeps the last good state and throws step_error, unless adaptive step halving is on.
+#include <anydim/contact/stage.hpp>
 #include <anydim/core/errors.hpp>
 #include <anydim/core/timer.hpp>
 #include <anydim/core/vec.hpp>
@@ -142,6 +143,8 @@ struct NewtonReport {
 struct StepReport {
   NewtonReport newton; // accumulated over substeps
   int substeps = 0;
+  contact::ContactReport contact; // accumulated over substeps (empty without set_contact)
+  double contact_seconds = 0.0;   // time in the contact stage, all substeps
 };
 
 template <class Model>
@@ -231,6 +234,15 @@ public:
     constraints_ = std::move(c);
     multipliers_.resize(0);
   }
+  // --- collision response ----------------------------------------------------------------------------
+  /// Runs `stage` on every accepted Newton solution (contact/stage.hpp; contact::make_contact builds the
+  /// Bridson et al. 2002 response): with x the solution and v = (x - q_n) / h, the stage changes the
+  /// velocities of the free position DOFs, then x = q_n + h v for those DOFs (angle DOFs keep Newton's
+  /// value; rod frames are transported from the new positions as usual). Before the ground projection.
+  /// nullptr removes it.
+  void set_contact(std::shared_ptr<contact::ContactStage> stage) { contact_ = std::move(stage); }
+  [[nodiscard]] const std::shared_ptr<contact::ContactStage>& contact_stage() const { return contact_; }
+
   /// Multipliers lambda of the last constrained solve (constraint forces -J^T lambda).
   [[nodiscard]] const Eigen::VectorXd& multipliers() const { return multipliers_; }
 
@@ -373,6 +385,14 @@ private:
     accumulate(rep.newton, nr);
     if (!ok) return false;
     Eigen::VectorXd v = (x - q_) / h;
+    if (contact_) {
+      auto scope = timer_.scope("contact");
+      const double t0 = now();
+      rep.contact.accumulate(contact_->apply(q_, v, fixed_, h));
+      for (int d = 0; d < 3 * model_->layout().vertices; ++d)
+        if (!fixed_[static_cast<std::size_t>(d)]) x[d] = q_[d] + h * v[d];
+      rep.contact_seconds += now() - t0;
+    }
     if (options_.ground && options_.ground->response == GroundPlane::Response::projection)
       project_contacts(x, v);
     q_ = x;
@@ -861,6 +881,7 @@ private:
   StageTimer timer_;
   NewtonReport last_;
   std::shared_ptr<const EqualityConstraints> constraints_; // hard constraints (none: unconstrained path)
+  std::shared_ptr<contact::ContactStage> contact_;         // collision response (none: not run)
   Eigen::VectorXd multipliers_;
 };
 

@@ -1,0 +1,425 @@
+// Collision response (Bridson, Fedkiw and Anderson 2002): momentum conservation of the impulses and the
+// rigid impact zones, kinetic energy, Coulomb friction on an inclined plane, option errors, an
+// intersecting start state, and shells / rods stepped by ImplicitEuler with set_contact staying
+// intersection free.
+#include <anydim/contact/response.hpp>
+#include <anydim/elastic.hpp>
+#include <anydim/integrate.hpp>
+#include <anydim/mesh/generate.hpp>
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+using namespace anydim;
+using namespace anydim::contact;
+
+namespace {
+
+struct Momenta {
+  Vec3 p = Vec3::Zero(), l = Vec3::Zero();
+  double p_scale = 0, l_scale = 0, kinetic = 0;
+};
+Momenta momenta(const std::vector<Vec3>& x, const std::vector<Vec3>& v, const std::vector<double>& w) {
+  Momenta m;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double mi = 1.0 / w[i];
+    m.p += mi * v[i];
+    m.l += mi * x[i].cross(v[i]);
+    m.p_scale += mi * v[i].norm();
+    m.l_scale += mi * x[i].norm() * v[i].norm();
+    m.kinetic += 0.5 * mi * v[i].squaredNorm();
+  }
+  return m;
+}
+
+/// Triangle (0, 1, 2) at z = 0 and a second body: a point (degenerate rod edge) or a triangle above.
+struct TwoBodies {
+  std::vector<Vec3> x, v;
+  std::vector<double> w;
+  Primitives P;
+};
+TwoBodies point_over_triangle(double gap, const Vec3& vp) {
+  TwoBodies b;
+  b.x = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.3, gap}};
+  b.v = {{0.1, -0.2, 0.3}, {-0.05, 0.1, 0.2}, {0.02, 0.03, 0.1}, vp};
+  b.w = {1.0, 0.5, 1.0 / 3, 0.25};
+  const std::vector<std::array<int, 3>> tris{{0, 1, 2}};
+  const std::vector<std::array<int, 2>> rods{{3, 3}};
+  const std::vector<double> r{0.0};
+  b.P = make_primitives(4, tris, rods, r);
+  return b;
+}
+/// Two free triangles: edge (3, 4) of the upper one crosses edge (1, 2) of the lower one from above.
+TwoBodies crossing_edges(double gap, double speed) {
+  TwoBodies b;
+  b.x = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, gap}, {0.8, 0.8, gap}, {1.5, 1.5, 0.5 + gap}};
+  b.v = {{0.1, 0, 0}, {0, 0.2, 0.1}, {0, 0, 0.3}, {0.1, 0.2, -speed}, {-0.1, 0, -speed}, {0, 0.1, -speed}};
+  b.w = {1.0, 0.5, 1.0 / 3, 0.25, 0.2, 1.0};
+  const std::vector<std::array<int, 3>> tris{{0, 1, 2}, {3, 4, 5}};
+  b.P = make_primitives(6, tris, {}, {});
+  return b;
+}
+
+double worst_p = 0, worst_l = 0; // largest relative momentum errors seen (reported)
+void check_conserved(const TwoBodies& before, const std::vector<Vec3>& v_after, bool angular) {
+  const Momenta a = momenta(before.x, before.v, before.w), b = momenta(before.x, v_after, before.w);
+  worst_p = std::max(worst_p, (a.p - b.p).norm() / a.p_scale);
+  if (angular) worst_l = std::max(worst_l, (a.l - b.l).norm() / a.l_scale);
+  // the velocities did change (else the check is empty)
+  double change = 0;
+  for (std::size_t i = 0; i < v_after.size(); ++i)
+    change = std::max(change, (v_after[i] - before.v[i]).norm());
+  CHECK(change > 1e-6);
+  // 1e-12 relative: each impulse sums to zero exactly up to rounding (~1e-16 per operation, a few
+  // dozen operations per pair and iteration).
+  CHECK((a.p - b.p).norm() <= 1e-12 * a.p_scale);
+  if (angular) CHECK((a.l - b.l).norm() <= 1e-12 * a.l_scale);
+}
+
+} // namespace
+
+TEST_CASE("Euclidean CCD: no hit at 1.5 d along a diagonal (the box version hits), hits a true contact") {
+  // A point moving parallel to a triangle whose normal is (1, 1, 1)/sqrt(3), 1.5 d above its interior:
+  // |F|_inf = 1.5 d / sqrt(3) = 0.87 d <= d (the box version hits), |F|_2 = 1.5 d > d.
+  const double d = 1e-2;
+  const Vec3 n = Vec3(1, 1, 1).normalized();
+  const Vec3 e1 = Vec3(1, -1, 0).normalized(), e2 = n.cross(e1);
+  const Vec3 A = -e1 - e2, B = 2 * e1 - e2, C = -e1 + 2 * e2; // triangle in the plane through 0, normal n
+  const Vec3 p0 = 1.5 * d * n - 0.1 * e1, p1 = 1.5 * d * n + 0.1 * e1;
+  CcdOptions o;
+  o.thickness = d;
+  CHECK(vertex_face_ccd(p0, A, B, C, p1, A, B, C, o).hit);
+  o.euclidean = true;
+  CHECK(!vertex_face_ccd(p0, A, B, C, p1, A, B, C, o).hit);
+  const Vec3 q1 = 0.5 * d * n + 0.1 * e1; // reaches 0.5 d: a true hit, toi <= the time |F|_2 = d (t = 0.5)
+  const CcdResult r = vertex_face_ccd(p0, A, B, C, q1, A, B, C, o);
+  CHECK(r.hit);
+  CHECK(r.toi <= 0.5);
+  MESSAGE("euclidean toi ", r.toi, " capped ", r.capped, " boxes ", r.iterations);
+  CHECK(r.toi >= 0.5 - 1e-3); // tight in Euclidean distance: 1e-3 of the step is 1e-5 in distance
+}
+
+TEST_CASE("contact options: typed errors for bad values") {
+  const auto b = point_over_triangle(0.1, Vec3::Zero());
+  auto bad = [&](auto&& edit) {
+    ContactOptions o;
+    edit(o);
+    std::vector<Vec3> v = b.v;
+    CHECK_THROWS_AS((void)resolve_contacts(b.P, o, b.x, v, b.w, 0.01), input_error);
+    CHECK_THROWS_AS((void)make_contact(b.P, Eigen::VectorXd::Ones(12), o), input_error);
+  };
+  bad([](ContactOptions& o) { o.thickness = 0; });
+  bad([](ContactOptions& o) { o.thickness = -1e-3; });
+  bad([](ContactOptions& o) { o.thickness = NAN; });
+  bad([](ContactOptions& o) { o.friction = -0.1; });
+  bad([](ContactOptions& o) { o.ccd_iterations = -1; });
+  bad([](ContactOptions& o) { o.max_zone_iterations = 0; });
+  bad([](ContactOptions& o) { o.repulsion_stiffness = -1; });
+  std::vector<Vec3> v = b.v;
+  CHECK_THROWS_AS((void)resolve_contacts(b.P, ContactOptions{}, b.x, v, b.w, 0.0), input_error);
+  std::vector<double> w = b.w;
+  w[0] = -1;
+  CHECK_THROWS_AS((void)resolve_contacts(b.P, ContactOptions{}, b.x, v, w, 0.01), input_error);
+}
+
+TEST_CASE("contact impulses between free bodies conserve linear and angular momentum") {
+  // ccd_iterations = 0: proximity impulses (moment zero about x0, the normal is along P - Q) and
+  // rigid zones (built at x0) only; CCD impulses act at the time of impact (checked below, linear).
+  ContactOptions o;
+  o.ccd_iterations = 0;
+  for (double mu : {0.0, 0.4}) {
+    o.friction = mu;
+    { // point-triangle in proximity (gap 0.4 thickness), approaching
+      const auto b = point_over_triangle(4e-4, {0.3, -0.1, -0.5});
+      std::vector<Vec3> v = b.v;
+      const auto rep = resolve_contacts(b.P, o, b.x, v, b.w, 0.01);
+      CHECK(rep.proximity_pairs == 1);
+      check_conserved(b, v, mu == 0);
+      CHECK(contact::detail::relative({3, 0, 1, 2}, {1, -0.5, -0.2, -0.3}, v).z() > -0.5); // approach reduced
+    }
+    { // edge-edge in proximity
+      const auto b = crossing_edges(5e-4, 0.3);
+      std::vector<Vec3> v = b.v;
+      const auto rep = resolve_contacts(b.P, o, b.x, v, b.w, 0.01);
+      CHECK(rep.proximity_pairs >= 1);
+      check_conserved(b, v, mu == 0);
+    }
+    { // fast head-on: no proximity, CCD finds it, the rigid impact zone resolves it
+      const auto b = point_over_triangle(0.05, {0.0, 0.0, -20.0});
+      std::vector<Vec3> v = b.v;
+      const auto rep = resolve_contacts(b.P, o, b.x, v, b.w, 0.01);
+      CHECK(rep.proximity_pairs == 0);
+      CHECK(rep.impact_zones == 1);
+      check_conserved(b, v, true); // a zone conserves both (no friction in a zone)
+    }
+  }
+  MESSAGE("largest relative momentum errors: linear ", worst_p, ", angular ", worst_l);
+  { // CCD impulses (default iterations): linear momentum
+    const auto b = crossing_edges(0.05, 20.0);
+    std::vector<Vec3> v = b.v;
+    const auto rep = resolve_contacts(b.P, ContactOptions{}, b.x, v, b.w, 0.01);
+    REQUIRE(!rep.ccd_hits.empty());
+    CHECK(rep.ccd_hits[0] >= 1);
+    check_conserved(b, v, false);
+  }
+}
+
+TEST_CASE("contact response never increases kinetic energy without friction (approaching pairs)") {
+  // Inelastic impulses and rigid zones are M-orthogonal projections; the repulsion and the CCD
+  // separation target only act on pairs that end closer than the thickness, which approaching pairs
+  // starting farther apart do not: KE must not grow (1e-12 relative: rounding).
+  for (int ccd : {0, 1, 4}) {
+    for (double speed : {0.05, 1.0, 20.0}) {
+      ContactOptions o;
+      o.ccd_iterations = ccd;
+      const auto b = crossing_edges(0.01, speed);
+      std::vector<Vec3> v = b.v;
+      (void)resolve_contacts(b.P, o, b.x, v, b.w, 0.01);
+      const double k0 = momenta(b.x, b.v, b.w).kinetic, k1 = momenta(b.x, v, b.w).kinetic;
+      CHECK(k1 <= k0 * (1 + 1e-12));
+      const auto c = point_over_triangle(0.01, {0.1, 0.0, -speed});
+      v = c.v;
+      (void)resolve_contacts(c.P, o, c.x, v, c.w, 0.01);
+      CHECK(momenta(c.x, v, c.w).kinetic <= momenta(c.x, c.v, c.w).kinetic * (1 + 1e-12));
+    }
+  }
+}
+
+namespace {
+/// A point sliding on a fixed inclined square (two triangles) for `steps` steps of h under gravity,
+/// starting at rest 0.999 thickness above it. Returns the downslope displacement and velocity.
+std::pair<double, double> incline(double theta, double mu, int steps, double h) {
+  const double L = 1.0, th = 1e-3, g = 9.81;
+  const Vec3 e1 = Vec3::UnitX(), up(0, std::cos(theta), std::sin(theta)),
+             n(0, -std::sin(theta), std::cos(theta));
+  auto at = [&](double a, double b, double d) { return Vec3(a * e1 + b * up + d * n); };
+  std::vector<Vec3> x{at(-L, -L, 0), at(L, -L, 0), at(L, L, 0), at(-L, L, 0),
+                      at(0.5 * L, 0.4 * L, 0.999 * th)};
+  std::vector<Vec3> v(5, Vec3::Zero());
+  const std::vector<double> w{0, 0, 0, 0, 1.0};
+  const std::vector<std::array<int, 3>> tris{{0, 1, 2}, {0, 2, 3}};
+  const std::vector<std::array<int, 2>> rods{{4, 4}};
+  const std::vector<double> r{0.0};
+  const Primitives P = make_primitives(5, tris, rods, r);
+  ContactOptions o;
+  o.thickness = th;
+  o.friction = mu;
+  const Vec3 start = x[4];
+  for (int k = 0; k < steps; ++k) {
+    v[4] += h * Vec3(0, 0, -g);
+    (void)resolve_contacts(P, o, x, v, w, h);
+    for (int i = 0; i < 5; ++i)
+      x[static_cast<std::size_t>(i)] += h * v[static_cast<std::size_t>(i)];
+    const double d = n.dot(x[4] - x[0]);
+    CHECK(d > 0.1 * th);  // never through the plane (the CCD separation d_ccd)
+    CHECK(d < 1.01 * th); // and stays in contact (the repulsion only removes the 1e-6 overlap)
+  }
+  return {-up.dot(x[4] - start), -up.dot(v[4])};
+}
+} // namespace
+
+TEST_CASE("Coulomb friction on an inclined plane: sticks for tan(theta) < mu, slides at g (sin - mu cos)") {
+  const double mu = 0.5, h = 0.01, g = 9.81;
+  const int steps = 50;
+  for (double theta : {0.3, 0.45}) { // tan = 0.309, 0.483 < 0.5
+    const auto [s, vs] = incline(theta, mu, steps, h);
+    CHECK(std::abs(s) < 1e-12); // static friction removes the tangential velocity exactly
+    CHECK(std::abs(vs) < 1e-12);
+  }
+  for (double theta : {0.5, 0.7}) { // tan = 0.546, 0.842 > 0.5
+    const auto [s, vs] = incline(theta, mu, steps, h);
+    const double a = vs / (steps * h), expected = g * (std::sin(theta) - mu * std::cos(theta));
+    MESSAGE("theta ", theta, ": sliding acceleration ", a, " expected ", expected, " rel err ",
+            std::abs(a - expected) / expected);
+    // 2 %: the only deviation is the friction of the repulsion impulse (0.1 of the 1e-6 overlap per
+    // step against h g cos(theta) ~ 0.08 m/s: ~1e-4 relative).
+    CHECK(std::abs(a - expected) <= 0.02 * expected);
+    CHECK(s > 0);
+  }
+  { // frictionless: slides at g sin(theta)
+    const auto [s, vs] = incline(0.3, 0.0, steps, h);
+    CHECK(std::abs(vs / (steps * h) - g * std::sin(0.3)) <= 0.02 * g * std::sin(0.3));
+    CHECK(s > 0);
+  }
+}
+
+#if defined(ANYDIM_HAS_CGAL)
+
+TEST_CASE("an intersecting start state raises input_error naming the pair, unless ignored") {
+  const std::vector<Vec3> x{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, -1}, {0.2, 0.2, 1}, {0.3, 0.1, 1}};
+  const std::vector<std::array<int, 3>> tris{{0, 1, 2}, {3, 4, 5}};
+  Eigen::VectorXd q(18), v = Eigen::VectorXd::Zero(18);
+  for (int i = 0; i < 6; ++i)
+    q.segment<3>(3 * i) = x[static_cast<std::size_t>(i)];
+  const std::vector<char> fixed(18, 0);
+  auto stage = make_contact(make_primitives(6, tris, {}, {}), Eigen::VectorXd::Ones(18));
+  CHECK_THROWS_WITH_AS((void)stage->apply(q, v, fixed, 0.01), doctest::Contains("triangles 0 and 1"),
+                       input_error);
+  ContactOptions o;
+  o.ignore_initial_intersections = true;
+  auto lenient = make_contact(make_primitives(6, tris, {}, {}), Eigen::VectorXd::Ones(18), o);
+  const auto rep = lenient->apply(q, v, fixed, 0.01);
+  CHECK(rep.impact_zones == 0);
+  CHECK(!lenient->skipped().empty());
+}
+
+namespace {
+using ShellModel = model_type<ShellParts>;
+using RodModel = model_type<RodParts>;
+
+std::vector<Vec3> positions_of(const Eigen::VectorXd& q, int nv) {
+  std::vector<Vec3> x(static_cast<std::size_t>(nv));
+  for (int i = 0; i < nv; ++i)
+    x[static_cast<std::size_t>(i)] = q.segment<3>(3 * i);
+  return x;
+}
+} // namespace
+
+TEST_CASE("a cloth square dropped on a fixed obstacle and on a second cloth stays intersection free") {
+  // Cloth 12 x 12 (0.4 m) at z = 0.03 over a fixed 0.16 m square at z = 0 and a second, free cloth
+  // pinned at its four corners at z = -0.02 below it.
+  const int n = 12;
+  GenerateOptions go;
+  go.material.young = 1e5;
+  go.material.thickness = 1e-3;
+  go.material.density = 200.0;
+  SimplicialComplex cloth = make_rectangle_shell(0.4, 0.4, n, n, go);
+  transform_vertices(cloth, [](const Vec3& p) { return Vec3(p.x() - 0.2, p.y() - 0.2, 0.03); });
+  ElasticScene s = scene_from_mesh(cloth);
+  const int nc = static_cast<int>(s.positions.size());
+  // Obstacle: fixed square (2 triangles), then the lower cloth (a coarser copy).
+  for (const Vec3& p :
+       {Vec3(-0.08, -0.08, 0), Vec3(0.08, -0.08, 0), Vec3(0.08, 0.08, 0), Vec3(-0.08, 0.08, 0)})
+    s.positions.push_back(p);
+  s.triangles.push_back({nc, nc + 1, nc + 2});
+  s.triangles.push_back({nc, nc + 2, nc + 3});
+  s.triangle_materials.insert(s.triangle_materials.end(), 2, 0);
+  const int m = 8, nl0 = nc + 4;
+  for (int j = 0; j <= m; ++j)
+    for (int i = 0; i <= m; ++i)
+      s.positions.emplace_back(-0.3 + 0.6 * i / m, -0.3 + 0.6 * j / m, -0.02);
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) {
+      const int a = nl0 + j * (m + 1) + i, b = a + 1, d = a + m + 1, e = d + 1;
+      s.triangles.push_back({a, b, e});
+      s.triangles.push_back({a, e, d});
+      s.triangle_materials.insert(s.triangle_materials.end(), 2, 0);
+    }
+  ShellModel model = build_model<ShellParts>(s);
+  IntegratorOptions opt;
+  opt.dt = 1.0 / 100;
+  opt.mass_damping = 0.5;
+  opt.newton_tolerance = 1e-6;
+  opt.max_newton_iterations = 300; // the step after an impact starts stretched (up to 63 iterations seen)
+  ImplicitEuler<ShellModel> sim(model, opt);
+  std::vector<int> pinned{nc, nc + 1, nc + 2, nc + 3, nl0, nl0 + m, nl0 + m * (m + 1), nl0 + m * (m + 2)};
+  for (int p : pinned)
+    sim.pin_vertex(p);
+  const int nv = model.layout().vertices;
+  const Primitives P = make_primitives(nv, s.triangles, {}, {});
+  ContactOptions co;
+  co.thickness = 2e-3;
+  co.friction = 0.3;
+  sim.set_contact(make_contact(P, model.mass(), co));
+  const Eigen::VectorXd q_start = sim.dofs();
+  double contact_s = 0, total_s = 0;
+  int zones = 0, max_broad = 0;
+  double cloth_gap = 1e9;
+  for (int step = 0; step < 40; ++step) {
+    const double t0 = contact::detail::seconds_now();
+    const StepReport rep = sim.step();
+    total_s += contact::detail::seconds_now() - t0;
+    contact_s += rep.contact_seconds;
+    zones += rep.contact.impact_zones;
+    max_broad = std::max(max_broad, rep.contact.broad_phase_pairs);
+    const auto x = positions_of(sim.dofs(), nv);
+    CHECK(count_intersections(P, x).count() == 0); // after EVERY step
+    for (int p : pinned)                           // fixed vertices never move (bitwise)
+      CHECK(sim.position(p) == q_start.segment<3>(3 * p));
+    for (int i = 0; i < nc; ++i) // closest approach of the upper cloth's vertices to the lower cloth
+      for (std::size_t t = static_cast<std::size_t>(2 * n * n + 2); t < s.triangles.size(); ++t) {
+        const auto& tri = s.triangles[t];
+        const auto X = [&](int q) { return x[static_cast<std::size_t>(q)]; };
+        cloth_gap =
+            std::min(cloth_gap, std::sqrt(point_triangle_distance(X(i), X(tri[0]), X(tri[1]), X(tri[2])).d2));
+      }
+  }
+  MESSAGE("closest approach upper cloth vertex - lower cloth: ", cloth_gap);
+  CHECK(cloth_gap < 0.01); // the two cloths did come into contact (the thickness is 2 mm)
+  double zmin_over = 1e9;  // cloth vertices that started within 0.04 of the centre: on the obstacle
+  for (int i = 0; i < nc; ++i) {
+    const Vec3 p0 = q_start.segment<3>(3 * i);
+    if (std::abs(p0.x()) <= 0.04 && std::abs(p0.y()) <= 0.04)
+      zmin_over = std::min(zmin_over, sim.position(i).z());
+  }
+  MESSAGE("cloth on obstacle + cloth: ", nv, " vertices, contact ", 1e3 * contact_s / 40, " ms/step of ",
+          1e3 * total_s / 40, " ms/step, impact zones (sum) ", zones, ", max broad-phase pairs ", max_broad,
+          ", lowest cloth point over the obstacle ", zmin_over);
+  CHECK(zmin_over > 0.0); // resting on the obstacle, not through it
+  CHECK(zmin_over < 0.01);
+}
+
+TEST_CASE("two rods falling onto each other stay intersection free with their radii") {
+  // Rod A along x at z = 0.03 falls onto rod B along y at z = 0, B pinned at both ends.
+  RodMaterial mat;
+  mat.young = 1e7;
+  mat.density = 500.0;
+  mat.cross_section = {0.004, 0.004};
+  ElasticScene s;
+  const int k = 20;
+  ElasticScene::Rod a, b;
+  for (int i = 0; i <= k; ++i) {
+    a.vertices.push_back(static_cast<int>(s.positions.size()));
+    s.positions.emplace_back(-0.2 + 0.4 * i / k, 0.013, 0.03);
+  }
+  for (int i = 0; i <= k; ++i) {
+    b.vertices.push_back(static_cast<int>(s.positions.size()));
+    s.positions.emplace_back(0.007, -0.2 + 0.4 * i / k, 0.0);
+  }
+  s.rods = {a, b};
+  s.rod_materials = {mat};
+  RodModel model = build_model<RodParts>(s);
+  IntegratorOptions opt;
+  opt.dt = 1.0 / 100;
+  opt.mass_damping = 0.2;
+  opt.max_newton_iterations = 300;
+  ImplicitEuler<RodModel> sim(model, opt);
+  const int nv = model.layout().vertices;
+  sim.pin_vertex(k + 1);
+  sim.pin_vertex(2 * k + 1);
+  std::vector<std::array<int, 2>> edges;
+  for (int i = 0; i < k; ++i) {
+    edges.push_back({i, i + 1});
+    edges.push_back({k + 1 + i, k + 2 + i});
+  }
+  const std::vector<double> radii(edges.size(), 0.004);
+  const Primitives P = make_primitives(nv, {}, edges, radii);
+  ContactOptions co;
+  co.thickness = 1e-3;
+  sim.set_contact(make_contact(P, model.mass(), co));
+  const Eigen::VectorXd q_start = sim.dofs();
+  double gap_min = 1e9;
+  for (int step = 0; step < 40; ++step) {
+    (void)sim.step();
+    const auto x = positions_of(sim.dofs(), nv);
+    CHECK(count_intersections(P, x).count() == 0);
+    CHECK(sim.position(k + 1) == q_start.segment<3>(3 * (k + 1)));
+    CHECK(sim.position(2 * k + 1) == q_start.segment<3>(3 * (2 * k + 1)));
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; j < k; ++j)
+        gap_min = std::min(gap_min, std::sqrt(edge_edge_distance(x[static_cast<std::size_t>(i)],
+                                                                 x[static_cast<std::size_t>(i + 1)],
+                                                                 x[static_cast<std::size_t>(k + 1 + j)],
+                                                                 x[static_cast<std::size_t>(k + 2 + j)])
+                                                  .d2));
+  }
+  MESSAGE("rods: smallest centre-line distance ", gap_min, " (radii sum 0.008)");
+  CHECK(gap_min >= 0.008);
+  CHECK(gap_min < 0.012); // they did meet (rod A rests on rod B)
+}
+
+#endif
