@@ -34,6 +34,16 @@ if(BUILD_TESTING OR ANYDIM_BUILD_TESTS)
       "parallel_ti_false_positives==0"
     TIMEOUT 120)
 
+  anydim_program_test(bench_contact
+    ARGS --reps 1
+    CHECKS
+      # the contact stage keeps the mesh intersection free after every frame (CGAL exact predicates),
+      # and no cloth vertex ever gets inside the sphere (it does without contact: the check is live)
+      "n16_max_intersections==0"
+      "n16_max_inside_sphere_on==0"
+      "n16_max_inside_sphere_off>0"
+    TIMEOUT 240)
+
   anydim_program_test(bench_connect
     ARGS --reps 1
     CHECKS

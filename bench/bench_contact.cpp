@@ -1,0 +1,145 @@
+// Cloth falling onto a fixed sphere and folding on itself, stepped by ImplicitEuler with and without the
+// contact stage (Bridson, Fedkiw and Anderson 2002, "Robust treatment of collisions, contact and
+// friction for cloth animation": proximity repulsion, CCD impulses, rigid impact zones). Reports
+// ms/frame with contact on and off, the contact stage's share and its per-stage times, pair counts
+// per stage, and the intersection count after every frame (CGAL exact predicates; must be 0).
+// --quick: cloth 16 x 16, 40 frames; default: 32 x 32, 90 frames (add --n64 for 64 x 64).
+#include <anydim/contact/response.hpp>
+#include <anydim/elastic.hpp>
+#include <anydim/integrate.hpp>
+#include <anydim/mesh/generate.hpp>
+#include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
+
+#include "harness.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+using namespace anydim;
+
+namespace {
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+struct Run {
+  double seconds = 0, contact_seconds = 0;
+  contact::ContactReport contact;
+  int max_intersections = 0, frames = 0, max_inside = 0;
+  long newton = 0;
+  double lowest = 0;
+};
+
+Run run(int n, int frames, bool with_contact) {
+  GenerateOptions go;
+  go.material.young = 2e5;
+  go.material.poisson = 0.3;
+  go.material.thickness = 1e-3;
+  go.material.density = 300.0;
+  SimplicialComplex cloth = make_rectangle_shell(0.6, 0.6, n, n, go);
+  // Off-centre over the sphere, so that the overhanging side folds onto itself.
+  transform_vertices(cloth, [](const Vec3& p) { return Vec3(p.x() - 0.2, p.y() - 0.3, 0.16); });
+  ElasticScene s = scene_from_mesh(cloth);
+  const int nc = static_cast<int>(s.positions.size());
+  const SimplicialComplex sphere = make_sphere_shell(0.12, 3, go);
+  for (const Vec3& p : sphere.positions())
+    s.positions.push_back(p);
+  for (int t = 0; t < sphere.count<2>(); ++t) {
+    auto f = sphere.simplex<2>(t);
+    s.triangles.push_back({f[0] + nc, f[1] + nc, f[2] + nc});
+    s.triangle_materials.push_back(0);
+  }
+  auto model = build_model<ShellParts>(s);
+  IntegratorOptions opt;
+  opt.dt = 1.0 / 60;
+  opt.mass_damping = 0.5;
+  opt.newton_tolerance = 1e-5;
+  opt.max_newton_iterations = 300;
+  ImplicitEuler<decltype(model)> sim(model, opt);
+  const int nv = model.layout().vertices;
+  for (int v = nc; v < nv; ++v)
+    sim.pin_vertex(v);
+  const contact::Primitives P = contact::make_primitives(nv, s.triangles, {}, {});
+  contact::ContactOptions co;
+  co.thickness = 2e-3;
+  co.friction = 0.3;
+  if (with_contact) sim.set_contact(contact::make_contact(P, model.mass(), co));
+  Run r;
+  std::vector<Vec3> x(static_cast<std::size_t>(nv));
+  for (int f = 0; f < frames; ++f) {
+    const double t0 = now();
+    const StepReport rep = sim.step();
+    r.seconds += now() - t0;
+    r.contact_seconds += rep.contact_seconds;
+    r.contact.accumulate(rep.contact);
+    r.newton += rep.newton.iterations;
+    int inside = 0; // cloth vertices inside the sphere's inscribed polyhedron (radius >= 0.98 R here)
+    for (int i = 0; i < nc; ++i)
+      if (sim.position(i).norm() < 0.98 * 0.12) ++inside;
+    r.max_inside = std::max(r.max_inside, inside);
+    ++r.frames;
+    if (with_contact) {
+      for (int i = 0; i < nv; ++i)
+        x[static_cast<std::size_t>(i)] = sim.position(i);
+      const int k = contact::count_intersections(P, x).count();
+      r.max_intersections = std::max(r.max_intersections, k);
+    }
+  }
+  r.lowest = 1e9;
+  for (int i = 0; i < nc; ++i)
+    r.lowest = std::min(r.lowest, sim.position(i).z());
+  return r;
+}
+} // namespace
+
+int main(int argc, char** argv) {
+  bench::Args args(argc, argv, "bench_contact");
+  bench::Results res(args);
+  std::vector<int> sizes = args.quick ? std::vector<int>{16} : std::vector<int>{32};
+  if (args.has("--n64")) sizes.push_back(64);
+  const int frames = args.quick ? 40 : 90;
+  std::printf("%-8s %8s %10s %10s %8s %9s %9s %9s %8s %8s %6s %6s\n", "cloth", "frames", "off ms/f",
+              "on ms/f", "share", "prox ms", "ccd ms", "zone ms", "bp/f", "ccdq/f", "zones", "isect");
+  std::printf(
+      "(Newton iterations per frame off / on, cloth vertices inside the sphere off / on: after the table)\n");
+  for (int n : sizes) {
+    const Run off = run(n, frames, false);
+    const Run on = run(n, frames, true);
+    const double F = on.frames;
+    const std::string k = "n" + std::to_string(n) + "_";
+    std::printf("%-8s %8d %10.2f %10.2f %7.1f%% %9.3f %9.3f %9.3f %8.0f %8.0f %6d %6d\n",
+                (std::to_string(n) + "^2").c_str(), frames, 1e3 * off.seconds / off.frames,
+                1e3 * on.seconds / F, 100 * on.contact_seconds / on.seconds,
+                1e3 * on.contact.proximity_seconds / F, 1e3 * on.contact.ccd_seconds / F,
+                1e3 * on.contact.zone_seconds / F, on.contact.broad_phase_pairs / F,
+                on.contact.ccd_queries / F, on.contact.impact_zones, on.max_intersections);
+    std::printf("         Newton/frame %.1f / %.1f, max vertices inside the sphere %d / %d\n",
+                static_cast<double>(off.newton) / off.frames, static_cast<double>(on.newton) / F,
+                off.max_inside, on.max_inside);
+    int hits = 0;
+    for (int h : on.contact.ccd_hits)
+      hits += h;
+    res.set(k + "frames", frames);
+    res.set(k + "off_ms_per_frame", 1e3 * off.seconds / off.frames);
+    res.set(k + "on_ms_per_frame", 1e3 * on.seconds / F);
+    res.set(k + "contact_share", on.contact_seconds / on.seconds);
+    res.set(k + "proximity_ms_per_frame", 1e3 * on.contact.proximity_seconds / F);
+    res.set(k + "ccd_ms_per_frame", 1e3 * on.contact.ccd_seconds / F);
+    res.set(k + "zone_ms_per_frame", 1e3 * on.contact.zone_seconds / F);
+    res.set(k + "broad_phase_pairs_per_frame", on.contact.broad_phase_pairs / F);
+    res.set(k + "proximity_pairs_per_frame", on.contact.proximity_pairs / F);
+    res.set(k + "ccd_queries_per_frame", on.contact.ccd_queries / F);
+    res.set(k + "ccd_impulses", hits);
+    res.set(k + "impact_zones", on.contact.impact_zones);
+    res.set(k + "max_intersections", on.max_intersections);
+    res.set(k + "lowest_z_on", on.lowest);
+    res.set(k + "newton_per_frame_off", static_cast<double>(off.newton) / off.frames);
+    res.set(k + "newton_per_frame_on", static_cast<double>(on.newton) / F);
+    res.set(k + "max_inside_sphere_off", off.max_inside);
+    res.set(k + "max_inside_sphere_on", on.max_inside);
+    res.set(k + "lowest_z_off", off.lowest);
+  }
+  res.write();
+  return 0;
+}
