@@ -363,6 +363,52 @@ TEST_CASE("a cloth square dropped on a fixed obstacle and on a second cloth stay
   CHECK(zmin_over < 0.01);
 }
 
+TEST_CASE("a tet block dropped on a fixed tet slab (make_contact from the complex) stays intersection free") {
+  GenerateOptions go;
+  go.material.young = 1e5;
+  go.material.density = 500.0;
+  SimplicialComplex c =
+      make_box_solid(Vec3(-0.05, -0.05, 0.02), Vec3(0.05, 0.05, 0.12), {2, 2, 2}, BoxSplit::six, go);
+  const int nb = c.vertex_count();
+  const SimplicialComplex slab =
+      make_box_solid(Vec3(-0.2, -0.2, -0.04), Vec3(0.2, 0.2, 0.0), {2, 2, 1}, BoxSplit::six, go);
+  for (const Vec3& p : slab.positions())
+    (void)c.add_vertex(p);
+  for (int t = 0; t < slab.count<3>(); ++t) {
+    auto s = slab.simplex<3>(t);
+    for (int& v : s)
+      v += nb;
+    c.tag<3>(c.add<3>(s), 0);
+  }
+  using SolidModel = model_type<SolidParts>;
+  SolidModel model = build_model<SolidParts>(scene_from_mesh(c));
+  IntegratorOptions opt;
+  opt.dt = 1.0 / 100;
+  opt.max_newton_iterations = 300;
+  ImplicitEuler<SolidModel> sim(model, opt);
+  for (int v = nb; v < c.vertex_count(); ++v)
+    sim.pin_vertex(v);
+  ContactOptions co;
+  co.thickness = 2e-3;
+  co.friction = 0.5;
+  const auto stage = make_contact(c, model.mass(), co);
+  sim.set_contact(stage);
+  const Eigen::VectorXd q_start = sim.dofs();
+  for (int step = 0; step < 40; ++step) {
+    (void)sim.step();
+    const auto x = positions_of(sim.dofs(), c.vertex_count());
+    CHECK(count_intersections(stage->primitives(), x).count() == 0);
+  }
+  double zmin = 1e9;
+  for (int v = 0; v < nb; ++v)
+    zmin = std::min(zmin, sim.position(v).z());
+  for (int v = nb; v < c.vertex_count(); ++v)
+    CHECK(sim.position(v) == q_start.segment<3>(3 * v));
+  MESSAGE("tet block on slab: lowest block vertex ", zmin);
+  CHECK(zmin > 0.0);   // above the slab's top face z = 0
+  CHECK(zmin < 0.005); // and resting on it (started at 0.02: free fall of 0.4 s would reach z < -0.7)
+}
+
 TEST_CASE("two rods falling onto each other stay intersection free with their radii") {
   // Rod A along x at z = 0.03 falls onto rod B along y at z = 0, B pinned at both ends.
   RodMaterial mat;
