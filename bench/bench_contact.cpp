@@ -14,6 +14,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 using namespace anydim;
@@ -27,9 +28,15 @@ struct Run {
   double seconds = 0, contact_seconds = 0;
   contact::ContactReport contact;
   int max_intersections = 0, frames = 0, max_inside = 0;
-  long newton = 0;
+  long newton = 0, backtracks = 0, factorizations = 0, regularisations = 0;
   double lowest = 0;
 };
+
+void backtracks_add(Run& r, const NewtonReport& n) {
+  r.backtracks += n.line_search_backtracks;
+  r.factorizations += n.factorizations;
+  r.regularisations += n.regularisations;
+}
 
 Run run(int n, int frames, bool with_contact) {
   GenerateOptions go;
@@ -74,6 +81,7 @@ Run run(int n, int frames, bool with_contact) {
     r.contact_seconds += rep.contact_seconds;
     r.contact.accumulate(rep.contact);
     r.newton += rep.newton.iterations;
+    backtracks_add(r, rep.newton);
     int inside = 0; // cloth vertices inside the sphere's inscribed polyhedron (radius >= 0.98 R here)
     for (int i = 0; i < nc; ++i)
       if (sim.position(i).norm() < 0.98 * 0.12) ++inside;
@@ -86,6 +94,10 @@ Run run(int n, int frames, bool with_contact) {
       r.max_intersections = std::max(r.max_intersections, k);
     }
   }
+  if (std::getenv("BENCH_CONTACT_STAGES")) // per-stage integrator timer (diagnostics)
+    for (const auto& st : sim.timer().stages())
+      std::printf("  [%s] %-22s %9.1f ms\n", with_contact ? "on" : "off", st.c_str(),
+                  1e3 * sim.timer().at(st).seconds);
   r.lowest = 1e9;
   for (int i = 0; i < nc; ++i)
     r.lowest = std::min(r.lowest, sim.position(i).z());
@@ -117,6 +129,9 @@ int main(int argc, char** argv) {
     std::printf("         Newton/frame %.1f / %.1f, max vertices inside the sphere %d / %d\n",
                 static_cast<double>(off.newton) / off.frames, static_cast<double>(on.newton) / F,
                 off.max_inside, on.max_inside);
+    std::printf("         per frame on: %.1f line-search backtracks, %.1f factorisations, %.1f regularised\n",
+                static_cast<double>(on.backtracks) / F, static_cast<double>(on.factorizations) / F,
+                static_cast<double>(on.regularisations) / F);
     int hits = 0;
     for (int h : on.contact.ccd_hits)
       hits += h;
