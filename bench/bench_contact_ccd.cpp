@@ -164,13 +164,19 @@ void rotate(Query& q, const Mat3& rot) {
   }
 }
 
+/// A query known to collide at a random dyadic time; odd m are edge-edge.
+Query positive_query(Dyadic& r, int m) {
+  Query q;
+  q.ee = m % 2 == 1;
+  q.positive = true;
+  q.t_first = r.time();
+  return q;
+}
+
 std::vector<Query> generic(Dyadic& r, int n) {
   std::vector<Query> qs;
   for (int m = 0; m < n; ++m) {
-    Query q;
-    q.ee = m % 2 == 1;
-    q.positive = true;
-    q.t_first = r.time();
+    Query q = positive_query(r, m);
     std::array<Vec3, 4> xs;
     if (!q.ee) {
       const Vec3 a = r.vec(), b = r.vec(), c = r.vec();
@@ -258,10 +264,7 @@ std::vector<Query> parallel(Dyadic& r, int n) {
 std::vector<Query> collinear(Dyadic& r, int n) {
   std::vector<Query> qs;
   for (int m = 0; m < n; ++m) {
-    Query q;
-    q.ee = m % 2 == 1;
-    q.positive = true;
-    q.t_first = r.time();
+    Query q = positive_query(r, m);
     std::array<Vec3, 4> xs, vs;
     if (q.ee) {
       const Vec3 p0 = r.vec(), p1 = r.vec();
