@@ -12,7 +12,6 @@
 
 #include "harness.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -20,10 +19,6 @@
 using namespace anydim;
 
 namespace {
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 struct Run {
   double seconds = 0, contact_seconds = 0;
   contact::ContactReport contact;
@@ -75,9 +70,9 @@ Run run(int n, int frames, bool with_contact) {
   Run r;
   std::vector<Vec3> x(static_cast<std::size_t>(nv));
   for (int f = 0; f < frames; ++f) {
-    const double t0 = now();
+    const double t0 = seconds_now();
     const StepReport rep = sim.step();
-    r.seconds += now() - t0;
+    r.seconds += seconds_now() - t0;
     r.contact_seconds += rep.contact_seconds;
     r.contact.accumulate(rep.contact);
     r.newton += rep.newton.iterations;

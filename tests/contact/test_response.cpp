@@ -330,9 +330,9 @@ TEST_CASE("a cloth square dropped on a fixed obstacle and on a second cloth stay
   int zones = 0, max_broad = 0;
   double cloth_gap = 1e9;
   for (int step = 0; step < 40; ++step) {
-    const double t0 = contact::detail::seconds_now();
+    const double t0 = seconds_now();
     const StepReport rep = sim.step();
-    total_s += contact::detail::seconds_now() - t0;
+    total_s += seconds_now() - t0;
     contact_s += rep.contact_seconds;
     zones += rep.contact.impact_zones;
     max_broad = std::max(max_broad, rep.contact.broad_phase_pairs);

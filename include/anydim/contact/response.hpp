@@ -59,6 +59,7 @@
 #include <anydim/contact/primitives.hpp>
 #include <anydim/contact/stage.hpp>
 #include <anydim/core/errors.hpp>
+#include <anydim/core/timer.hpp>
 #include <anydim/core/vec.hpp>
 #if defined(ANYDIM_HAS_CGAL)
 #include <anydim/contact/intersections.hpp>
@@ -66,7 +67,6 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <memory>
@@ -125,10 +125,6 @@ namespace detail {
 
 constexpr double ccd_thickness_fraction = 0.1;  ///< d_ccd / thickness
 constexpr double ccd_separation_fraction = 0.5; ///< end-of-step gap a CCD impulse aims at / thickness
-
-inline double seconds_now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 inline std::array<int, 4> pair_vertices(const Primitives& P, bool ee, int i, int j) {
   if (ee) {
@@ -427,16 +423,16 @@ template <int = 0>
 ContactReport resolve_contacts(const Primitives& P, const ContactOptions& o, std::span<const Vec3> x0,
                                std::span<Vec3> v, std::span<const double> inverse_mass, double h,
                                const PairSkip& skip = {}) {
-  const double t_start = detail::seconds_now();
+  const double t_start = seconds_now();
   check_contact_options(o);
   const detail::State s{x0, v, inverse_mass, h};
   detail::check_state(s, P);
   CollisionFilter f = o.filter;
   f.self_contact = o.self_contact;
   ContactReport rep;
-  double t0 = detail::seconds_now();
+  double t0 = seconds_now();
   rep.proximity_pairs = detail::proximity_stage(P, o, f, skip, s, rep);
-  double t1 = detail::seconds_now();
+  double t1 = seconds_now();
   rep.proximity_seconds = t1 - t0;
   std::vector<detail::CcdHit> hits = detail::detect(P, o, f, skip, s, {}, {}, rep);
   for (int it = 0; it < o.ccd_iterations && !hits.empty(); ++it) {
@@ -444,7 +440,7 @@ ContactReport resolve_contacts(const Primitives& P, const ContactOptions& o, std
     rep.ccd_hits.push_back(detail::ccd_impulses(P, o, hits, s));
     hits = detail::detect(P, o, f, skip, s, {}, {}, rep);
   }
-  t0 = detail::seconds_now();
+  t0 = seconds_now();
   rep.ccd_seconds = t0 - t1;
   if (!hits.empty()) {
     const auto nv = static_cast<std::size_t>(P.vertex_count);
@@ -489,7 +485,7 @@ ContactReport resolve_contacts(const Primitives& P, const ContactOptions& o, std
       hits = detail::detect(P, o, f, skip, s, root_of, rigid, rep);
     }
   }
-  t1 = detail::seconds_now();
+  t1 = seconds_now();
   rep.zone_seconds = t1 - t0;
   rep.seconds = t1 - t_start;
   for (std::size_t i = 0; i < v.size(); ++i)

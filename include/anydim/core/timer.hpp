@@ -53,7 +53,8 @@ public:
   [[nodiscard]] bool has(const std::string& s) const { return entries_.count(s) != 0; }
   [[nodiscard]] double total() const {
     double s = 0;
-    for (auto& [k, e] : entries_) s += e.seconds;
+    for (auto& [k, e] : entries_)
+      s += e.seconds;
     return s;
   }
   void clear() {
@@ -65,6 +66,11 @@ private:
   std::map<std::string, Entry> entries_;
   std::vector<std::string> order_;
 };
+
+/// Monotonic clock reading in seconds (differences are elapsed times).
+inline double seconds_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 /// Seconds elapsed while calling f() (for benchmarks).
 template <class F>

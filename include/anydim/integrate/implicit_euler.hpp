@@ -31,7 +31,6 @@
 #include <anydim/integrate/linear_solver.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -387,11 +386,11 @@ private:
     Eigen::VectorXd v = (x - q_) / h;
     if (contact_) {
       auto scope = timer_.scope("contact");
-      const double t0 = now();
+      const double t0 = seconds_now();
       rep.contact.accumulate(contact_->apply(q_, v, fixed_, h));
       for (int d = 0; d < 3 * model_->layout().vertices; ++d)
         if (!fixed_[static_cast<std::size_t>(d)]) x[d] = q_[d] + h * v[d];
-      rep.contact_seconds += now() - t0;
+      rep.contact_seconds += seconds_now() - t0;
     }
     if (options_.ground && options_.ground->response == GroundPlane::Response::projection)
       project_contacts(x, v);
@@ -465,7 +464,7 @@ private:
                  const Eigen::VectorXd& fext, HessianProjection projection, bool derivatives, double& phi,
                  Eigen::VectorXd* rf, NewtonReport& rep) {
     typename detail::Assembler<Model>::Failure f;
-    const double t0 = now();
+    const double t0 = seconds_now();
     Matrix& A = assembler_.matrix();
     double e = 0.0;
     Eigen::VectorXd g;
@@ -478,7 +477,7 @@ private:
       e = assembler_.energy(*model_, x, f);
       if (f.ok) e += contact_energy(x, nullptr, nullptr);
     }
-    rep.assembly_seconds += now() - t0;
+    rep.assembly_seconds += seconds_now() - t0;
     if (!f.ok || !std::isfinite(e)) return false;
     phi = e;
     const auto& m = model_->mass();
@@ -528,7 +527,7 @@ private:
 
   bool newton(double h, Eigen::VectorXd& x, const Eigen::VectorXd& xn, const Eigen::VectorXd& vn,
               int max_iterations, NewtonReport& rep, std::string& why) {
-    const double t_start = now();
+    const double t_start = seconds_now();
     auto total = timer_.scope("newton");
     const Eigen::VectorXd fext = external_force_vector();
     if (free_.empty()) {
@@ -564,7 +563,7 @@ private:
         rep.step_norms.push_back(0.0);
         rep.iterations = it + 1;
         rep.converged = true;
-        rep.seconds = now() - t_start;
+        rep.seconds = seconds_now() - t_start;
         return true;
       }
       // solve A p = -r; on a non-PD matrix project (if not yet) then shift the diagonal
@@ -584,13 +583,13 @@ private:
       // factorisation reuse: CG preconditioned with the last factor (of P when sparsified, else of A)
       if (SymmetricSolver& old = sparsified ? narrow_solver_ : solver_;
           options_.reuse_factorization && old.has_factor()) {
-        const double t0 = now();
+        const double t0 = seconds_now();
         auto s = timer_.scope("reused-factor CG");
         solved = old.solve_preconditioned(A, -r, p, options_.reuse_tolerance, options_.reuse_max_iterations,
                                           options_.reuse_early_exit) &&
                  r.dot(p) < 0.0;
         rep.linear_iterations += old.iterations();
-        rep.linear_seconds += now() - t0;
+        rep.linear_seconds += seconds_now() - t0;
         if (solved) {
           ++rep.reused_solves;
           inexact = &old;
@@ -599,7 +598,7 @@ private:
       for (int attempt = 0; attempt < 12 && !solved; ++attempt) {
         if (try_sparsified) { // one try per matrix: factorise P, CG on A; else A's own factorisation
           try_sparsified = false;
-          const double t0 = now();
+          const double t0 = seconds_now();
           bool pd;
           {
             {
@@ -620,7 +619,7 @@ private:
               rep.linear_iterations += narrow_solver_.iterations();
             }
           }
-          rep.linear_seconds += now() - t0;
+          rep.linear_seconds += seconds_now() - t0;
           if (solved) {
             inexact = &narrow_solver_;
             break;
@@ -635,7 +634,7 @@ private:
             continue;
           }
         }
-        const double t0 = now();
+        const double t0 = seconds_now();
         bool fac;
         {
           auto s = timer_.scope("factorize");
@@ -647,7 +646,7 @@ private:
           solved = solver_.solve(-r, p) && r.dot(p) < 0.0;
           rep.linear_iterations += solver_.iterations();
         }
-        rep.linear_seconds += now() - t0;
+        rep.linear_seconds += seconds_now() - t0;
         if (solved) break;
         ++rep.regularisations;
         if (proj == HessianProjection::none && options_.projection != HessianProjection::none) {
@@ -670,14 +669,14 @@ private:
       // convergence criterion on the step (an inexact step is first re-solved more accurately)
       double step = step_measure(p);
       if (step <= 1.0 && inexact && options_.inexact_final_tolerance > 0.0) {
-        const double t0 = now();
+        const double t0 = seconds_now();
         auto s = timer_.scope("final re-solve");
         Eigen::VectorXd pr = p;
         const bool ok = inexact->solve_preconditioned(A, -r, pr, options_.inexact_final_tolerance,
                                                       4 * options_.sparsified_max_iterations, false, true) &&
                         r.dot(pr) < 0.0;
         rep.linear_iterations += inexact->iterations();
-        rep.linear_seconds += now() - t0;
+        rep.linear_seconds += seconds_now() - t0;
         // not reached: keep the loose step but do not stop on it (the next iteration solves again)
         step = ok ? step_measure(pr) : std::max(step_measure(p), 1.0 + 1e-12);
         if (ok) p = pr;
@@ -705,7 +704,7 @@ private:
       if (!accepted) {
         if (step <= 1.0) { // the step is below tolerance: round-off stalls the line search
           rep.converged = true;
-          rep.seconds = now() - t_start;
+          rep.seconds = seconds_now() - t_start;
           return true;
         }
         why = "the line search found no decrease (non-descent direction or inadmissible region)";
@@ -714,12 +713,12 @@ private:
       x = xt;
       if (step <= 1.0) {
         rep.converged = true;
-        rep.seconds = now() - t_start;
+        rep.seconds = seconds_now() - t_start;
         return true;
       }
     }
     why = "Newton did not converge within the allowed iterations";
-    rep.seconds = now() - t_start;
+    rep.seconds = seconds_now() - t_start;
     return false;
   }
 
@@ -785,7 +784,7 @@ private:
         rhs[i] = -(r[i] + jl[free_[static_cast<std::size_t>(i)]]);
       rhs.tail(m) = -C;
       rep.residuals.push_back(rhs.norm());
-      const double t0 = now();
+      const double t0 = seconds_now();
       Eigen::VectorXd step;
       bool solved = false;
       {
@@ -793,7 +792,7 @@ private:
         solved = constraints_->solve_kkt(K, rhs, step);
       }
       ++rep.factorizations;
-      rep.linear_seconds += now() - t0;
+      rep.linear_seconds += seconds_now() - t0;
       ++rep.linear_iterations;
       if (!solved) {
         why = "the KKT matrix is singular (redundant or conflicting constraints?) or its solve is not finite";
@@ -836,7 +835,7 @@ private:
         rep.constraint_norm = m > 0 ? C.lpNorm<Eigen::Infinity>() : 0.0;
         if (snorm <= 1.0 && rep.constraint_norm <= options_.constraint_tolerance) {
           rep.converged = true;
-          rep.seconds = now() - t_start;
+          rep.seconds = seconds_now() - t_start;
           return true;
         }
         why = "the constrained line search found no decrease of the merit function";
@@ -849,18 +848,14 @@ private:
       rep.constraint_norm = m > 0 ? C.lpNorm<Eigen::Infinity>() : 0.0;
       if (snorm * a <= 1.0 && rep.constraint_norm <= options_.constraint_tolerance) {
         rep.converged = true;
-        rep.seconds = now() - t_start;
+        rep.seconds = seconds_now() - t_start;
         return true;
       }
     }
     why = "constrained Newton did not converge within the allowed iterations (|C| = " +
           std::to_string(C.size() > 0 ? C.lpNorm<Eigen::Infinity>() : 0.0) + ")";
-    rep.seconds = now() - t_start;
+    rep.seconds = seconds_now() - t_start;
     return false;
-  }
-
-  static double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   }
 
   Model* model_;
