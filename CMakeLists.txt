@@ -152,10 +152,22 @@ function(anydim_pch_host name)
   anydim_strict(${name})
   target_precompile_headers(${name} PRIVATE ${_anydim_pch_headers})
 endfunction()
+# Sanitizer builds: the test executables of these modules compile at -O0. Their suites run in
+# seconds unoptimised, so -O1 buys nothing at run time; measured ASan + UBSan, clang 14, one TU each
+# (compile CPU s at -O1 -> -O0, run s -O1 -> -O0): mesh 109 -> 49, 0.9 -> 9.7; grid 33 -> 13,
+# 0.3 -> 1.3; elastic 35 -> 19, 0.3 -> 1.1; core 20 -> 9, 0.7 -> 3.9; kernel 3.4 -> 1.4, 0.1 -> 0.1.
+# Not the others: solver 69 -> 20 s to compile but 6.6 -> 80 s to run, particles 3.8 -> 54 s,
+# baseline 2.7 -> 32 s, and connect, contact, curlflow, fluid, integrate run 25-84 s already at -O1.
+set(ANYDIM_SANITIZE_O0_MODULES "core;grid;kernel;elastic;mesh" CACHE STRING
+    "Sanitizer builds: modules whose test executables compile at -O0")
 if(ANYDIM_PCH)
   anydim_pch_host(anydim_pch_header_only)
   if(TARGET anydim_precompiled)
     anydim_pch_host(anydim_pch_library ANYDIM_PRECOMPILED)
+  endif()
+  if(ANYDIM_SANITIZE AND ANYDIM_SANITIZE_O0_MODULES)
+    anydim_pch_host(anydim_pch_header_only_O0) # a PCH must be built at its users' -O level
+    target_compile_options(anydim_pch_header_only_O0 PRIVATE -O0)
   endif()
 endif()
 # Gives `target` the precompiled header of its flavour (whether it links anydim::precompiled).
@@ -164,7 +176,10 @@ function(anydim_use_pch target)
     return()
   endif()
   get_target_property(_libs ${target} LINK_LIBRARIES)
-  if(TARGET anydim_pch_library AND "anydim_precompiled" IN_LIST _libs)
+  get_target_property(_opts ${target} COMPILE_OPTIONS)
+  if(TARGET anydim_pch_header_only_O0 AND "-O0" IN_LIST _opts)
+    target_precompile_headers(${target} REUSE_FROM anydim_pch_header_only_O0)
+  elseif(TARGET anydim_pch_library AND "anydim_precompiled" IN_LIST _libs)
     target_precompile_headers(${target} REUSE_FROM anydim_pch_library)
   else()
     target_precompile_headers(${target} REUSE_FROM anydim_pch_header_only)

@@ -2,11 +2,13 @@
 // contact stage (Bridson, Fedkiw and Anderson 2002, "Robust treatment of collisions, contact and
 // friction for cloth animation": proximity repulsion, CCD impulses, rigid impact zones). Reports
 // ms/frame with contact on and off, the contact stage's share and its per-stage times, pair counts
-// per stage, and the intersection count after every frame (CGAL exact predicates; must be 0).
-// --quick: cloth 16 x 16, 40 frames; default: 32 x 32, 90 frames (add --n64 for 64 x 64). Then the rod
-// pile and the shell on a rod grid of test_response (same sizes in both modes; keys pile_*, shell_rods_*).
-// Long runs: --only64 (the 64 x 64 cloth only), --frames N, --no-off (skip the contact-off run),
-// --no-scenes (skip the rod scenes), --progress (a line per 10 frames on stderr).
+// per stage, and the intersection count after every step (CGAL exact predicates; must be 0).
+// A frame is 1/60 s in 4 implicit Euler steps (--substeps K). --quick: cloth 16 x 16, 40 frames;
+// default: 32 x 32, 90 frames (add --n64 and --n128 for 64 x 64 and 128 x 128: the growth with
+// resolution). Then the rod pile and the shell on a rod grid of test_response (same sizes in both
+// modes; keys pile_*, shell_rods_*). Long runs: --only64 (the 64 x 64 cloth only), --frames N,
+// --no-off (skip the contact-off run), --no-scenes (skip the rod scenes), --progress (a line per 10
+// frames on stderr; BENCH_CONTACT_FRAMES=1 adds a line per frame).
 #include <anydim/contact/response.hpp>
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
@@ -38,30 +40,49 @@ void backtracks_add(Run& r, const NewtonReport& n) {
   r.regularisations += n.regularisations;
 }
 
-/// Steps `sim` for `frames` frames, timing each and counting intersections after each (with contact).
+/// One frame of `substeps` steps: accumulates into `r` (time, contact, Newton counts) and, with
+/// contact, the largest intersection count after each step. Returns the frame's report.
+struct Frame {
+  double seconds = 0, contact_seconds = 0;
+  int newton = 0, factorizations = 0, backtracks = 0;
+};
 template <class Sim>
-Run run_scene(Sim& sim, const contact::Primitives& P, int nv, int frames, bool with_contact) {
-  Run r;
+Frame step_frame(Sim& sim, const contact::Primitives& P, int nv, int substeps, bool with_contact, Run& r) {
+  Frame fr;
   std::vector<Vec3> x(static_cast<std::size_t>(nv));
-  for (int f = 0; f < frames; ++f) {
+  for (int k = 0; k < substeps; ++k) {
     const double t0 = seconds_now();
     const StepReport rep = sim.step();
-    r.seconds += seconds_now() - t0;
-    r.contact_seconds += rep.contact_seconds;
+    fr.seconds += seconds_now() - t0;
+    fr.contact_seconds += rep.contact_seconds;
+    fr.newton += rep.newton.iterations;
+    fr.factorizations += rep.newton.factorizations;
+    fr.backtracks += rep.newton.line_search_backtracks;
     r.contact.accumulate(rep.contact);
     r.newton += rep.newton.iterations;
     backtracks_add(r, rep.newton);
-    ++r.frames;
-    if (with_contact) {
+    if (with_contact) { // intersection free after every step
       for (int i = 0; i < nv; ++i)
         x[static_cast<std::size_t>(i)] = sim.position(i);
       r.max_intersections = std::max(r.max_intersections, contact::count_intersections(P, x).count());
     }
   }
+  r.seconds += fr.seconds;
+  r.contact_seconds += fr.contact_seconds;
+  ++r.frames;
+  return fr;
+}
+
+/// Steps `sim` for `frames` frames of one step each (with contact: intersections counted after each).
+template <class Sim>
+Run run_scene(Sim& sim, const contact::Primitives& P, int nv, int frames, bool with_contact) {
+  Run r;
+  for (int f = 0; f < frames; ++f)
+    step_frame(sim, P, nv, 1, with_contact, r);
   return r;
 }
 
-Run run(int n, int frames, bool with_contact, bool no_retry, bool progress) {
+Run run(int n, int frames, int substeps, bool with_contact, bool no_retry, bool progress) {
   GenerateOptions go;
   go.material.young = 2e5;
   go.material.poisson = 0.3;
@@ -82,7 +103,7 @@ Run run(int n, int frames, bool with_contact, bool no_retry, bool progress) {
   }
   auto model = build_model<ShellParts>(s);
   IntegratorOptions opt;
-  opt.dt = 1.0 / 60;
+  opt.dt = 1.0 / (60.0 * substeps); // a frame is 1/60 s in `substeps` steps
   opt.mass_damping = 0.5;
   opt.newton_tolerance = 1e-5;
   opt.max_newton_iterations = 300;
@@ -99,32 +120,24 @@ Run run(int n, int frames, bool with_contact, bool no_retry, bool progress) {
   co.friction = 0.3;
   if (with_contact) sim.set_contact(contact::make_contact(P, model.mass(), co));
   Run r;
-  std::vector<Vec3> x(static_cast<std::size_t>(nv));
   for (int f = 0; f < frames; ++f) {
-    const double t0 = seconds_now();
-    const StepReport rep = sim.step();
-    const double step_seconds = seconds_now() - t0;
-    r.seconds += step_seconds;
-    r.contact_seconds += rep.contact_seconds;
-    r.contact.accumulate(rep.contact);
-    r.newton += rep.newton.iterations;
-    backtracks_add(r, rep.newton);
+    const Frame fr = step_frame(sim, P, nv, substeps, with_contact, r);
     int inside = 0; // cloth vertices inside the sphere's inscribed polyhedron (radius >= 0.98 R here)
     for (int i = 0; i < nc; ++i)
       if (sim.position(i).norm() < 0.98 * 0.12) ++inside;
     r.max_inside = std::max(r.max_inside, inside);
-    ++r.frames;
-    r.max_frame_share = std::max(r.max_frame_share, rep.contact_seconds / step_seconds);
-    if (with_contact) {
-      for (int i = 0; i < nv; ++i)
-        x[static_cast<std::size_t>(i)] = sim.position(i);
-      const int k = contact::count_intersections(P, x).count();
-      r.max_intersections = std::max(r.max_intersections, k);
-    }
+    r.max_frame_share = std::max(r.max_frame_share, fr.contact_seconds / fr.seconds);
     if (progress && (f + 1) % 10 == 0) // long runs: a line per 10 frames on stderr
       std::fprintf(
-          stderr, "  n%d frame %d: %.1f ms/frame so far, contact share %.1f %%, max intersections %d\n", n,
-          f + 1, 1e3 * r.seconds / r.frames, 100 * r.contact_seconds / r.seconds, r.max_intersections);
+          stderr,
+          "  n%d frame %d: %.1f ms/frame so far, contact share %.1f %%, max intersections %d, %.1f Newton "
+          "iterations and %.1f factorisations per frame\n",
+          n, f + 1, 1e3 * r.seconds / r.frames, 100 * r.contact_seconds / r.seconds, r.max_intersections,
+          static_cast<double>(r.newton) / r.frames, static_cast<double>(r.factorizations) / r.frames);
+    if (std::getenv("BENCH_CONTACT_FRAMES")) // per-frame Newton counts (diagnostics)
+      std::fprintf(
+          stderr, "    frame %d: %.1f ms, contact %.1f ms, Newton %d, factorisations %d, backtracks %d\n",
+          f + 1, 1e3 * fr.seconds, 1e3 * fr.contact_seconds, fr.newton, fr.factorizations, fr.backtracks);
   }
   if (std::getenv("BENCH_CONTACT_STAGES")) // per-stage integrator timer (diagnostics)
     for (const auto& st : sim.timer().stages())
@@ -161,10 +174,18 @@ int main(int argc, char** argv) {
   bench::Results res(args);
   std::vector<int> sizes = args.quick ? std::vector<int>{16} : std::vector<int>{32};
   if (args.has("--n64")) sizes.push_back(64);
+  if (args.has("--n128")) sizes.push_back(128);
   if (args.has("--only64")) sizes = {64};
   int frames = args.quick ? 40 : 90;
   for (std::size_t i = 0; i + 1 < args.rest.size(); ++i) // --frames N: cloth frames
     if (args.rest[i] == "--frames") frames = std::max(1, std::atoi(args.rest[i + 1].c_str()));
+  // --substeps K: each 1/60 s frame in K implicit Euler steps. 4 by default: at 64^2 the first 30
+  // frames took 7.2 s per frame in 4 steps against 9 to 30 s in one (a step of 1/60 s after the CCD
+  // impulses starts so strained that Newton wanders ~100 iterations through the buckled cloth's
+  // states); at 32^2, 60 frames: 512 / 464 / 255 / 267 ms per frame with 1 / 2 / 4 / 8 steps.
+  int substeps = 4;
+  for (std::size_t i = 0; i + 1 < args.rest.size(); ++i)
+    if (args.rest[i] == "--substeps") substeps = std::max(1, std::atoi(args.rest[i + 1].c_str()));
   const bool progress = args.has("--progress"), no_off = args.has("--no-off"),
              scenes = !args.has("--no-scenes");
   const bool no_retry = args.has("--no-retry");
@@ -173,8 +194,8 @@ int main(int argc, char** argv) {
   std::printf(
       "(Newton iterations per frame off / on, cloth vertices inside the sphere off / on: after the table)\n");
   for (int n : sizes) {
-    const Run off = no_off ? Run{} : run(n, frames, false, no_retry, false);
-    const Run on = run(n, frames, true, no_retry, progress);
+    const Run off = no_off ? Run{} : run(n, frames, substeps, false, no_retry, false);
+    const Run on = run(n, frames, substeps, true, no_retry, progress);
     const double F = on.frames;
     const std::string k = "n" + std::to_string(n) + "_";
     std::printf("%-8s %8d %10.2f %10.2f %7.1f%% %9.3f %9.3f %9.3f %8.0f %8.0f %6d %6d\n",
