@@ -42,6 +42,8 @@ if(BUILD_TESTING OR ANYDIM_BUILD_TESTS)
       "n16_max_intersections==0"
       "n16_max_inside_sphere_on==0"
       "n16_max_inside_sphere_off>0"
+      # the spatial hash finds the same candidate pairs as the BVH, so the run is the same
+      "n16_hash_same_pairs==1"
       # the rod pile and the shell on the rod grid: intersection free after every frame as well
       "pile_max_intersections==0"
       "shell_rods_max_intersections==0"

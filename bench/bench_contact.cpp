@@ -7,8 +7,8 @@
 // default: 32 x 32, 90 frames (add --n64 and --n128 for 64 x 64 and 128 x 128: the growth with
 // resolution). Then the rod pile and the shell on a rod grid of test_response (same sizes in both
 // modes; keys pile_*, shell_rods_*). Long runs: --only64 (the 64 x 64 cloth only), --frames N,
-// --no-off (skip the contact-off run), --no-scenes (skip the rod scenes), --progress (a line per 10
-// frames on stderr; BENCH_CONTACT_FRAMES=1 adds a line per frame).
+// --no-off (skip the contact-off run), --no-hash (skip the spatial-hash run), --no-scenes (skip the
+// rod scenes), --progress (a line per 10 frames on stderr; BENCH_CONTACT_FRAMES=1 adds a line per frame).
 #include <anydim/contact/response.hpp>
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
@@ -82,7 +82,8 @@ Run run_scene(Sim& sim, const contact::Primitives& P, int nv, int frames, bool w
   return r;
 }
 
-Run run(int n, int frames, int substeps, bool with_contact, bool no_retry, bool progress) {
+Run run(int n, int frames, int substeps, bool with_contact, bool no_retry, bool progress,
+        contact::BroadPhase broad = contact::BroadPhase::bvh) {
   GenerateOptions go;
   go.material.young = 2e5;
   go.material.poisson = 0.3;
@@ -118,6 +119,7 @@ Run run(int n, int frames, int substeps, bool with_contact, bool no_retry, bool 
   contact::ContactOptions co;
   co.thickness = 2e-3;
   co.friction = 0.3;
+  co.broad_phase = broad;
   if (with_contact) sim.set_contact(contact::make_contact(P, model.mass(), co));
   Run r;
   for (int f = 0; f < frames; ++f) {
@@ -213,6 +215,18 @@ int main(int argc, char** argv) {
     std::printf("         per frame on: %.1f line-search backtracks, %.1f factorisations, %.1f regularised\n",
                 static_cast<double>(on.backtracks) / F, static_cast<double>(on.factorizations) / F,
                 static_cast<double>(on.regularisations) / F);
+    if (!args.has("--no-hash")) { // the same run with the spatial hash broad phase: same pairs, time
+      const Run hs = run(n, frames, substeps, true, no_retry, false, contact::BroadPhase::hash);
+      const bool same = hs.contact.broad_phase_pairs == on.contact.broad_phase_pairs &&
+                        hs.contact.ccd_queries == on.contact.ccd_queries && hs.newton == on.newton;
+      std::printf("         broad phase BVH / spatial hash: contact stage %.2f / %.2f ms per frame (%.2fx), "
+                  "same pairs and trajectory: %s\n",
+                  1e3 * on.contact_seconds / F, 1e3 * hs.contact_seconds / F,
+                  hs.contact_seconds / on.contact_seconds, same ? "yes" : "NO");
+      res.set(k + "hash_contact_ms_per_frame", 1e3 * hs.contact_seconds / F);
+      res.set(k + "hash_over_bvh_contact", hs.contact_seconds / on.contact_seconds);
+      res.set(k + "hash_same_pairs", same ? 1 : 0);
+    }
     int hits = 0;
     for (int h : on.contact.ccd_hits)
       hits += h;

@@ -1,8 +1,10 @@
-// Broad phase and primitives: the BVH's candidate sets equal the brute-force O(n^2) sets (self and two
-// trees, after build and after refit); primitive extraction and the pair rules.
+// Broad phase and primitives: the BVH's and the spatial hash's candidate sets equal the brute-force
+// O(n^2) sets (self and two sets; the BVH after build and after refit); primitive extraction and the
+// pair rules.
 #include <anydim/contact/bvh.hpp>
 #include <anydim/contact/mesh_primitives.hpp>
 #include <anydim/contact/primitives.hpp>
+#include <anydim/contact/spatial_hash.hpp>
 
 #include <doctest/doctest.h>
 
@@ -73,6 +75,53 @@ TEST_CASE("Bvh: self and two-tree candidate sets equal brute force, after build 
   bad.extend(Vec3(NAN, 0, 0));
   CHECK_THROWS_AS(Bvh(std::vector<Aabb>{bad}), input_error);
   CHECK_THROWS_AS(Bvh(std::vector<Aabb>{Aabb{}}), input_error); // empty box
+}
+
+TEST_CASE("SpatialHash: self and two-set candidate sets equal brute force, oversized and degenerate boxes") {
+  std::mt19937_64 g(4);
+  auto hash_self = [](const std::vector<Aabb>& a) {
+    std::vector<std::pair<int, int>> out;
+    SpatialHash::self_query(a, [&](int i, int j) { out.emplace_back(i, j); });
+    return sorted(out);
+  };
+  auto hash_two = [](const std::vector<Aabb>& a, const std::vector<Aabb>& b) {
+    std::vector<std::pair<int, int>> out;
+    SpatialHash::query(a, b, [&](int i, int j) { out.emplace_back(i, j); });
+    return sorted(out);
+  };
+  for (int round = 0; round < 3; ++round) {
+    CAPTURE(round);
+    auto A = random_soup(g, 600), B = random_soup(g, 300);
+    if (round > 0) { // boxes spanning > 4096 cells go through the brute-force path, in either set
+      Aabb big;
+      big.extend(Vec3(-1, -1, -1));
+      big.extend(Vec3(11, 11, 11));
+      (round == 1 ? A : B).insert((round == 1 ? A : B).begin() + 7, big);
+      A.push_back(big);
+    }
+    const auto self = hash_self(A);
+    CHECK(self == brute_self(A)); // exact equality: also catches duplicates
+    CHECK(!self.empty());
+    CHECK(hash_two(A, B) == brute_two(A, B));
+    CHECK(hash_two(B, A) == brute_two(B, A));
+  }
+  // Degenerate sets: all boxes one point (zero extent, zero span), and touching faces (closed boxes).
+  std::vector<Aabb> same(5);
+  for (Aabb& b : same)
+    b.extend(Vec3(1, 2, 3));
+  CHECK(hash_self(same) == brute_self(same));
+  CHECK(hash_self(same).size() == 10);
+  std::vector<Aabb> touch(2);
+  touch[0].extend(Vec3(0, 0, 0));
+  touch[0].extend(Vec3(1, 1, 1));
+  touch[1].extend(Vec3(1, 0, 0));
+  touch[1].extend(Vec3(2, 1, 1));
+  CHECK(hash_self(touch).size() == 1);
+  CHECK(hash_self({}).empty());
+  Aabb bad;
+  bad.extend(Vec3(NAN, 0, 0));
+  CHECK_THROWS_AS(hash_self({bad, touch[0]}), input_error);
+  CHECK_THROWS_AS(hash_two({touch[0]}, {Aabb{}}), input_error); // empty box
 }
 
 TEST_CASE("make_primitives: deduplicated edges, rods, points, components") {
@@ -168,6 +217,9 @@ TEST_CASE("candidate_pairs equals the brute-force set on a random moving triangl
   CHECK(C.edge_edge == ee);
   CHECK(!pt.empty());
   CHECK(!ee.empty());
+  const auto H = candidate_pairs(P, x0, x1, d, f, BroadPhase::hash); // the same set from the hash
+  CHECK(H.point_triangle == pt);
+  CHECK(H.edge_edge == ee);
 }
 
 TEST_CASE("primitives_from_complex: tet boundary + shell triangle + rod") {

@@ -23,6 +23,7 @@
 //   (3) the CollisionFilter allows their components: not a pair marked non-colliding, and, for two
 //       primitives of one component, self contact is on for that component.
 #include <anydim/contact/bvh.hpp>
+#include <anydim/contact/spatial_hash.hpp>
 #include <anydim/core/errors.hpp>
 #include <anydim/core/vec.hpp>
 
@@ -317,19 +318,34 @@ inline SweptBoxes swept_boxes(const Primitives& P, std::span<const Vec3> x0, std
   return B;
 }
 
+/// The broad phase of candidate_pairs: both report exactly the overlapping swept boxes, so the
+/// candidates (and everything after them) are the same; only the time differs (bench_contact).
+enum class BroadPhase {
+  bvh,  ///< bvh.hpp: median-split AABB tree, built per call
+  hash, ///< spatial_hash.hpp: uniform grid of the mean box size
+};
+
 /// Candidate point-triangle and edge-edge pairs for the step x0 -> x1 (x0 == x1: proximity at one
-/// configuration): BVH broad phase on the swept boxes, then the pair rules. Sorted.
+/// configuration): broad phase on the swept boxes, then the pair rules. Sorted.
 inline Candidates candidate_pairs(const Primitives& P, std::span<const Vec3> x0, std::span<const Vec3> x1,
-                                  double thickness, const CollisionFilter& filter = {}) {
+                                  double thickness, const CollisionFilter& filter = {},
+                                  BroadPhase broad = BroadPhase::bvh) {
   const SweptBoxes B = swept_boxes(P, x0, x1, thickness);
   Candidates C;
-  const Bvh points(B.points), tris(B.triangles), edges(B.edges);
-  points.query(tris, [&](int p, int t) {
+  auto on_point_triangle = [&](int p, int t) {
     if (may_collide_point_triangle(P, filter, p, t)) C.point_triangle.emplace_back(p, t);
-  });
-  edges.self_query([&](int a, int b) {
+  };
+  auto on_edge_edge = [&](int a, int b) {
     if (may_collide_edge_edge(P, filter, a, b)) C.edge_edge.emplace_back(a, b);
-  });
+  };
+  if (broad == BroadPhase::hash) {
+    SpatialHash::query(B.points, B.triangles, on_point_triangle);
+    SpatialHash::self_query(B.edges, on_edge_edge);
+  } else {
+    const Bvh points(B.points), tris(B.triangles), edges(B.edges);
+    points.query(tris, on_point_triangle);
+    edges.self_query(on_edge_edge);
+  }
   std::sort(C.point_triangle.begin(), C.point_triangle.end());
   std::sort(C.edge_edge.begin(), C.edge_edge.end());
   return C;

@@ -82,11 +82,12 @@ namespace anydim::contact {
 
 /// Parameters of the contact response (see the header comment).
 struct ContactOptions {
-  double thickness = 1e-3;          ///< proximity distance [length], > 0 (rod radii are added)
-  double friction = 0.0;            ///< Coulomb coefficient mu >= 0
-  int ccd_iterations = 4;           ///< CCD impulse iterations before the impact zones, >= 0
-  int max_zone_iterations = 500;    ///< rigid impact zone re-detections before step_error, >= 1
-  bool self_contact = true;         ///< contact between primitives of one component
+  double thickness = 1e-3;                  ///< proximity distance [length], > 0 (rod radii are added)
+  double friction = 0.0;                    ///< Coulomb coefficient mu >= 0
+  int ccd_iterations = 4;                   ///< CCD impulse iterations before the impact zones, >= 0
+  int max_zone_iterations = 500;            ///< rigid impact zone re-detections before step_error, >= 1
+  bool self_contact = true;                 ///< contact between primitives of one component
+  BroadPhase broad_phase = BroadPhase::bvh; ///< candidate search (same pairs either way; timing only)
   CollisionFilter filter;           ///< per-component rules (its self_contact is replaced by the above)
   double repulsion_stiffness = 1e4; ///< k [1/s^2] of the proximity spring, >= 0 (0: inelastic only)
   bool check_initial_intersections = true;   ///< first call: intersecting start raises input_error (CGAL)
@@ -228,7 +229,7 @@ inline std::array<Vec3, 4> gather(const std::array<int, 4>& vid, std::span<const
 /// Stage a: proximity repulsion and friction at x0. Returns the number of pairs closer than D.
 inline int proximity_stage(const Primitives& P, const ContactOptions& o, const CollisionFilter& f,
                            const PairSkip& skip, const State& s, ContactReport& rep) {
-  const Candidates C = candidate_pairs(P, s.x0, s.x0, o.thickness, f);
+  const Candidates C = candidate_pairs(P, s.x0, s.x0, o.thickness, f, o.broad_phase);
   rep.broad_phase_pairs += static_cast<int>(C.point_triangle.size() + C.edge_edge.size());
   int close = 0;
   auto one = [&](bool ee, int i, int j) {
@@ -278,7 +279,7 @@ inline std::vector<CcdHit> detect(const Primitives& P, const ContactOptions& o, 
     disp[i] = (x1[i] - s.x0[i]).norm();
   }
   const double dccd = ccd_thickness_fraction * o.thickness;
-  const Candidates C = candidate_pairs(P, s.x0, x1, dccd, f);
+  const Candidates C = candidate_pairs(P, s.x0, x1, dccd, f, o.broad_phase);
   rep.broad_phase_pairs += static_cast<int>(C.point_triangle.size() + C.edge_edge.size());
   std::vector<CcdHit> hits;
   CcdOptions copt;
