@@ -194,7 +194,9 @@ TEST_CASE("contact response never increases kinetic energy without friction (app
 namespace {
 /// A point sliding on a fixed inclined square (two triangles) for `steps` steps of h under gravity,
 /// starting at rest 0.999 thickness above it. Returns the downslope displacement and velocity.
-std::pair<double, double> incline(double theta, double mu, int steps, double h) {
+/// component_friction: ContactOptions::component_friction (component 0 the square, 1 the point).
+std::pair<double, double> incline(double theta, double mu, int steps, double h,
+                                  std::vector<double> component_friction = {}) {
   const double L = 1.0, th = 1e-3, g = 9.81;
   const Vec3 e1 = Vec3::UnitX(), up(0, std::cos(theta), std::sin(theta)),
              n(0, -std::sin(theta), std::cos(theta));
@@ -210,6 +212,7 @@ std::pair<double, double> incline(double theta, double mu, int steps, double h) 
   ContactOptions o;
   o.thickness = th;
   o.friction = mu;
+  o.component_friction = std::move(component_friction);
   const Vec3 start = x[4];
   for (int k = 0; k < steps; ++k) {
     v[4] += h * Vec3(0, 0, -g);
@@ -247,6 +250,181 @@ TEST_CASE("Coulomb friction on an inclined plane: sticks for tan(theta) < mu, sl
     CHECK(std::abs(vs / (steps * h) - g * std::sin(0.3)) <= 0.02 * g * std::sin(0.3));
     CHECK(s > 0);
   }
+}
+
+TEST_CASE("per-component thickness and friction: typed errors naming the option, the sizes, the entry") {
+  const auto b = point_over_triangle(0.1, Vec3::Zero());
+  REQUIRE(b.P.component_count == 2); // the triangle and the point
+  auto bad = [&](auto&& edit, const char* says) {
+    ContactOptions o;
+    edit(o);
+    std::vector<Vec3> v = b.v;
+    CHECK_THROWS_WITH_AS((void)resolve_contacts(b.P, o, b.x, v, b.w, 0.01), doctest::Contains(says),
+                         input_error);
+    CHECK_THROWS_WITH_AS((void)make_contact(b.P, Eigen::VectorXd::Ones(12), o), doctest::Contains(says),
+                         input_error);
+  };
+  bad(
+      [](ContactOptions& o) {
+        o.component_thickness = {1e-3, 2e-3, 3e-3};
+      },
+      "component_thickness: expected 2 entries");
+  bad([](ContactOptions& o) { o.component_thickness = {1e-3}; }, "or none, got 1");
+  bad(
+      [](ContactOptions& o) {
+        o.component_friction = {0.1, 0.2, 0.3};
+      },
+      "component_friction: expected 2 entries");
+  bad(
+      [](ContactOptions& o) {
+        o.component_thickness = {1e-3, -1e-3};
+      },
+      "component_thickness[1] (component 1) must be finite and > 0");
+  bad([](ContactOptions& o) { o.component_thickness = {0.0, 1e-3}; }, "component_thickness[0]");
+  bad([](ContactOptions& o) { o.component_thickness = {1e-3, NAN}; }, "component_thickness[1]");
+  bad([](ContactOptions& o) { o.component_thickness = {INFINITY, 1e-3}; }, "component_thickness[0]");
+  bad(
+      [](ContactOptions& o) {
+        o.component_friction = {-0.1, 0.2};
+      },
+      "component_friction[0] (component 0) must be finite and >= 0");
+  bad([](ContactOptions& o) { o.component_friction = {0.1, NAN}; }, "component_friction[1]");
+  bad([](ContactOptions& o) { o.component_friction = {INFINITY, 0.1}; }, "component_friction[0]");
+  // Values alone are checked without the primitives too (the stage re-checks both on every call).
+  ContactOptions neg;
+  neg.component_friction = {0.1, -1.0};
+  CHECK_THROWS_WITH_AS(check_contact_options(neg), doctest::Contains("component_friction[1]"), input_error);
+  ContactOptions ok; // one entry per component, friction 0 allowed
+  ok.component_thickness = {1e-3, 2e-3};
+  ok.component_friction = {0.0, 0.5};
+  std::vector<Vec3> v = b.v;
+  CHECK_NOTHROW((void)resolve_contacts(b.P, ok, b.x, v, b.w, 0.01));
+  CHECK_NOTHROW((void)make_contact(b.P, Eigen::VectorXd::Ones(12), ok));
+}
+
+namespace {
+/// A fixed square (two triangles, component 0) at z = 0 and two free points A (component 1) and B
+/// (component 2) starting at rest 1 cm above it, falling under gravity for 150 steps of 0.01 s through
+/// resolve_contacts. Heights at the end and the smallest height at any step end.
+struct Settled {
+  double za = 0, zb = 0, min_a = 1e9, min_b = 1e9;
+};
+Settled settle(const ContactOptions& o) {
+  const double g = 9.81, h = 0.01;
+  std::vector<Vec3> x{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}, {-0.5, 0.2, 0.01}, {0.5, -0.2, 0.01}};
+  std::vector<Vec3> v(6, Vec3::Zero());
+  const std::vector<double> w{0, 0, 0, 0, 1.0, 1.0};
+  const std::vector<std::array<int, 3>> tris{{0, 1, 2}, {0, 2, 3}};
+  const std::vector<std::array<int, 2>> rods{{4, 4}, {5, 5}};
+  const std::vector<double> r{0.0, 0.0};
+  const Primitives P = make_primitives(6, tris, rods, r);
+  REQUIRE(P.component_count == 3);
+  Settled s;
+  for (int k = 0; k < 150; ++k) {
+    v[4].z() -= h * g;
+    v[5].z() -= h * g;
+    (void)resolve_contacts(P, o, x, v, w, h);
+    for (std::size_t i = 4; i < 6; ++i)
+      x[i] += h * v[i];
+    s.min_a = std::min(s.min_a, x[4].z());
+    s.min_b = std::min(s.min_b, x[5].z());
+  }
+  s.za = x[4].z();
+  s.zb = x[5].z();
+  return s;
+}
+} // namespace
+
+TEST_CASE("per-component thickness: a pair rests max(h_a, h_b) apart; the thinner alone ends closer") {
+  // At rest the proximity stage cancels the step's h g of approach and pushes the overlap o = D - d out
+  // at 0.1 o / h (k h o = 100 o exceeds the cap 10 o), so the gap goes D - o0 0.9^n -> D from below:
+  // after ~145 steps in contact 0.9^145 ~ 2e-7 of it is left. 1e-5 relative: that, with margin.
+  const double thin = 1e-3, thick = 4e-3;
+  auto rests_at = [](double z, double D) {
+    CHECK(z >= D * (1 - 1e-5));
+    CHECK(z <= D * (1 + 1e-12)); // approached from below, never pushed past D
+  };
+  ContactOptions o;
+  o.thickness = thin;
+  const Settled scene = settle(o);
+  rests_at(scene.za, thin);
+  rests_at(scene.zb, thin);
+  o.component_thickness = {thin, thin, thin}; // the same value per component: the same arithmetic
+  const Settled same = settle(o);
+  CHECK(same.za == scene.za);
+  CHECK(same.zb == scene.zb);
+  o.component_thickness = {thin, thick, thin}; // A thick, the square and B thin
+  const Settled a_thick = settle(o);
+  rests_at(a_thick.za, thick); // A's pairs: max(thin, thick)
+  rests_at(a_thick.zb, thin);  // B's pairs stay thin although the broad phase inflates by 4 mm
+  o.component_thickness = {thick, thin, thin}; // the square thick: both points kept 4 mm away
+  const Settled square_thick = settle(o);
+  rests_at(square_thick.za, thick);
+  rests_at(square_thick.zb, thick);
+  MESSAGE("rest heights: scene-wide ", scene.za, " / ", scene.zb, "; A thick ", a_thick.za, " / ", a_thick.zb,
+          "; square thick ", square_thick.za, " / ", square_thick.zb, "; lowest ", a_thick.min_a, " / ",
+          a_thick.min_b, ", ", square_thick.min_a, " / ", square_thick.min_b);
+  // The points arrive at 0.3-0.4 m/s (3-4 mm per step): the CCD of the pair (d_ccd = 0.1 max(h_a, h_b))
+  // keeps every step end at least that far away.
+  CHECK(scene.min_a >= 0.1 * thin);
+  CHECK(a_thick.min_a >= 0.1 * thick);
+  CHECK(a_thick.min_b >= 0.1 * thin);
+  CHECK(a_thick.min_b < 0.1 * thick); // ... and the thin pair does come closer than the thick pair's
+  CHECK(square_thick.min_b >= 0.1 * thick);
+}
+
+TEST_CASE("per-component friction: a pair uses min(mu_a, mu_b) (proximity on an incline, CCD impulse)") {
+  const double h = 0.01, g = 9.81, theta = std::atan(0.4); // sticks iff the pair's mu >= 0.4
+  const int steps = 50;
+  { // square 0.5, point 0.45: min 0.45 >= 0.4, sticks (static friction removes v_T exactly)
+    const auto [s, vs] = incline(theta, 0.0, steps, h, {0.5, 0.45});
+    CHECK(std::abs(s) < 1e-12);
+    CHECK(std::abs(vs) < 1e-12);
+  }
+  // Square 0.9, point 0.2: min 0.2 slides at g (sin - 0.2 cos); the geometric mean sqrt(0.18) = 0.42,
+  // the mean 0.55 and the max 0.9 would all stick.
+  const auto [s1, v1] = incline(theta, 0.0, steps, h, {0.9, 0.2});
+  const double a = v1 / (steps * h), expected = g * (std::sin(theta) - 0.2 * std::cos(theta));
+  MESSAGE("min(0.9, 0.2) on tan theta 0.4: acceleration ", a, " expected ", expected);
+  CHECK(std::abs(a - expected) <= 0.02 * expected); // 2 %: as the scene-wide incline test above
+  CHECK(s1 > 0);
+  const auto [s2, v2] = incline(theta, 0.0, steps, h, {0.2, 0.9}); // symmetric
+  CHECK(s2 == s1);
+  CHECK(v2 == v1);
+  const auto [s3, v3] = incline(theta, 0.2, steps, h); // scene-wide 0.2: the same arithmetic
+  CHECK(s3 == s1);
+  CHECK(v3 == v1);
+  { // a frictionless point on the rough square slides at g sin(theta)
+    const auto [s, vs] = incline(theta, 0.0, steps, h, {0.9, 0.0});
+    CHECK(std::abs(vs / (steps * h) - g * std::sin(theta)) <= 0.02 * g * std::sin(theta));
+    CHECK(s > 0);
+  }
+  // CCD impulse: a point 1 cm above a fixed horizontal square at (0.5, 0, -2) m/s (2 cm per step, no
+  // proximity pair). At the hit dv_N = 2 (inelastic; the 0.5 thickness target is below the 1 cm start
+  // gap), so friction removes up to mu * 2 of |v_T| = 0.5: with min(0.9, 0.2) = 0.2 it keeps 0.1 m/s,
+  // with min(0.9, 0.3) = 0.3 it sticks.
+  auto ccd = [](std::vector<double> mu) {
+    const std::vector<Vec3> x{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}, {0.3, -0.5, 0.01}};
+    std::vector<Vec3> v(5, Vec3::Zero());
+    v[4] = Vec3(0.5, 0, -2);
+    const std::vector<double> w{0, 0, 0, 0, 1.0};
+    const std::vector<std::array<int, 3>> tris{{0, 1, 2}, {0, 2, 3}};
+    const std::vector<std::array<int, 2>> rods{{4, 4}};
+    const std::vector<double> r{0.0};
+    ContactOptions o;
+    o.component_friction = std::move(mu);
+    const auto rep = resolve_contacts(make_primitives(5, tris, rods, r), o, x, v, w, 0.01);
+    CHECK(rep.proximity_pairs == 0);
+    REQUIRE(!rep.ccd_hits.empty());
+    CHECK(rep.ccd_hits[0] == 1);
+    return v[4];
+  };
+  const Vec3 kinetic = ccd({0.9, 0.2}), stuck = ccd({0.9, 0.3});
+  MESSAGE("CCD friction: min 0.2 -> ", kinetic.transpose(), ", min 0.3 -> ", stuck.transpose());
+  // The normal at the hit is the plane's (+z) and the square is fixed: the relative velocity is the
+  // point's, so the results are exact up to rounding (1e-12).
+  CHECK((kinetic - Vec3(0.1, 0, 0)).norm() < 1e-12);
+  CHECK(stuck.norm() < 1e-12);
 }
 
 #if defined(ANYDIM_HAS_CGAL)

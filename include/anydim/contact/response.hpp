@@ -19,6 +19,22 @@
 // weights were taken at). A friction (tangential) impulse has the moment of a couple of arm |P - Q| <=
 // thickness + radii: linear momentum is conserved, angular momentum up to that couple.
 //
+// Per-component thickness and friction: "thickness" and mu in this comment are the pair's values. With
+// ContactOptions::component_thickness / component_friction empty (the default) every pair uses the
+// scene-wide thickness and friction; otherwise a pair of primitives of components a and b uses
+//     thickness max(h_a, h_b)   and   mu min(mu_a, mu_b).
+// Thickness: the thicker side wins, so every pair is kept at least as far apart as either of its sides
+// alone would keep it (conservative: a thin component cannot undercut a thick one's gap); the proximity
+// distance D, the CCD separation 0.1 thickness (and its tolerance) and the end-of-step target 0.5
+// thickness are all the pair's, and the broad phase inflates every box by the largest thickness over
+// all components, so no pair within its own (smaller or equal) distance is missed. Friction:
+// with_friction below applies ONE coefficient to the pair's relative tangential velocity, symmetric in
+// the two sides, so the rule must be symmetric and give mu for (mu, mu) (the scene-wide path is then
+// the same arithmetic); min is that, never exceeds what either side asks for, and keeps a component
+// marked frictionless (mu = 0: ice, a chute) frictionless against every other; sqrt(mu_a mu_b) also
+// gives 0 there but exceeds the smaller side (sqrt(0.1 * 0.9) = 0.3), which would make a slippery
+// component grip a rough one. A resting pair sticks iff tan theta <= min(mu_a, mu_b).
+//
 //   a. Proximity (at x0): a pair closer than D = thickness + r_a + r_b (rod radii; 0 for triangles)
 //      gets, with v_N = n . v_rel and overlap o = D - d,
 //        inelastic part   dv_N = max(0, -v_N),
@@ -82,8 +98,14 @@ namespace anydim::contact {
 
 /// Parameters of the contact response (see the header comment).
 struct ContactOptions {
-  double thickness = 1e-3;          ///< proximity distance [length], > 0 (rod radii are added)
-  double friction = 0.0;            ///< Coulomb coefficient mu >= 0
+  double thickness = 1e-3; ///< proximity distance [length], > 0 (rod radii are added)
+  double friction = 0.0;   ///< Coulomb coefficient mu >= 0
+  /// Per component (Primitives::component_count entries) thickness h_c, each finite and > 0; empty: the
+  /// scene-wide `thickness` for every component. A pair of components a, b uses max(h_a, h_b).
+  std::vector<double> component_thickness;
+  /// Per component Coulomb coefficient mu_c, each finite and >= 0; empty: the scene-wide `friction`
+  /// for every component. A pair of components a, b uses min(mu_a, mu_b).
+  std::vector<double> component_friction;
   int ccd_iterations = 4;           ///< CCD impulse iterations before the impact zones, >= 0
   int max_zone_iterations = 500;    ///< rigid impact zone re-detections before step_error, >= 1
   bool self_contact = true;         ///< contact between primitives of one component
@@ -106,6 +128,27 @@ inline void check_contact_options(const ContactOptions& o) {
   if (!(std::isfinite(o.repulsion_stiffness) && o.repulsion_stiffness >= 0))
     raise<input_error>(what, ": repulsion_stiffness must be finite and >= 0 (got ", o.repulsion_stiffness,
                        ")");
+  for (std::size_t c = 0; c < o.component_thickness.size(); ++c)
+    if (!(std::isfinite(o.component_thickness[c]) && o.component_thickness[c] > 0))
+      raise<input_error>(what, ": component_thickness[", c, "] (component ", c,
+                         ") must be finite and > 0 (got ", o.component_thickness[c], ")");
+  for (std::size_t c = 0; c < o.component_friction.size(); ++c)
+    if (!(std::isfinite(o.component_friction[c]) && o.component_friction[c] >= 0))
+      raise<input_error>(what, ": component_friction[", c, "] (component ", c,
+                         ") must be finite and >= 0 (got ", o.component_friction[c], ")");
+}
+
+/// The checks above plus the sizes of the per-component options against the primitives' components.
+inline void check_contact_options(const ContactOptions& o, const Primitives& P) {
+  check_contact_options(o);
+  const auto n = static_cast<std::size_t>(P.component_count);
+  auto sized = [&](const std::vector<double>& a, const char* name) {
+    if (!a.empty() && a.size() != n)
+      raise<input_error>("ContactOptions: ", name, ": expected ", n,
+                         " entries (one per component, Primitives::component_count) or none, got ", a.size());
+  };
+  sized(o.component_thickness, "component_thickness");
+  sized(o.component_friction, "component_friction");
 }
 
 /// Point-triangle and edge-edge pairs excluded from the response (initially intersecting, ignored).
@@ -139,6 +182,40 @@ inline double pair_radius(const Primitives& P, bool ee, int i, int j) {
   return ee ? P.edge_radius[static_cast<std::size_t>(i)] + P.edge_radius[static_cast<std::size_t>(j)]
             : P.point_radius[static_cast<std::size_t>(i)];
 }
+
+/// Thickness and friction of a pair (header comment, "Per-component thickness and friction"): views
+/// of the options' per-component arrays (empty: the scene-wide value, no component lookup), and the
+/// largest thickness, by which the broad phase inflates every box. Built once per call, no allocation.
+struct PairRules {
+  const Primitives* P = nullptr;
+  std::span<const double> thickness_of, friction_of;
+  double thickness = 0, friction = 0, max_thickness = 0;
+
+  PairRules(const Primitives& prims, const ContactOptions& o)
+      : P(&prims), thickness_of(o.component_thickness), friction_of(o.component_friction),
+        thickness(o.thickness), friction(o.friction), max_thickness(o.thickness) {
+    if (!thickness_of.empty()) max_thickness = *std::max_element(thickness_of.begin(), thickness_of.end());
+  }
+  [[nodiscard]] std::array<std::size_t, 2> components(bool ee, int i, int j) const {
+    if (ee)
+      return {static_cast<std::size_t>(P->edge_component[static_cast<std::size_t>(i)]),
+              static_cast<std::size_t>(P->edge_component[static_cast<std::size_t>(j)])};
+    return {static_cast<std::size_t>(P->point_component[static_cast<std::size_t>(i)]),
+            static_cast<std::size_t>(P->triangle_component[static_cast<std::size_t>(j)])};
+  }
+  /// max(h_a, h_b): the thicker side wins.
+  [[nodiscard]] double pair_thickness(bool ee, int i, int j) const {
+    if (thickness_of.empty()) return thickness;
+    const auto c = components(ee, i, j);
+    return std::max(thickness_of[c[0]], thickness_of[c[1]]);
+  }
+  /// min(mu_a, mu_b): the slipperier side wins.
+  [[nodiscard]] double pair_friction(bool ee, int i, int j) const {
+    if (friction_of.empty()) return friction;
+    const auto c = components(ee, i, j);
+    return std::min(friction_of[c[0]], friction_of[c[1]]);
+  }
+};
 
 /// Closest points of a stencil at positions y (4 points): distance, unit normal from Q to P, weights.
 struct Closest {
@@ -226,15 +303,16 @@ inline std::array<Vec3, 4> gather(const std::array<int, 4>& vid, std::span<const
 }
 
 /// Stage a: proximity repulsion and friction at x0. Returns the number of pairs closer than D.
-inline int proximity_stage(const Primitives& P, const ContactOptions& o, const CollisionFilter& f,
-                           const PairSkip& skip, const State& s, ContactReport& rep) {
-  const Candidates C = candidate_pairs(P, s.x0, s.x0, o.thickness, f);
+inline int proximity_stage(const Primitives& P, const ContactOptions& o, const PairRules& pr,
+                           const CollisionFilter& f, const PairSkip& skip, const State& s,
+                           ContactReport& rep) {
+  const Candidates C = candidate_pairs(P, s.x0, s.x0, pr.max_thickness, f);
   rep.broad_phase_pairs += static_cast<int>(C.point_triangle.size() + C.edge_edge.size());
   int close = 0;
   auto one = [&](bool ee, int i, int j) {
     const auto vid = pair_vertices(P, ee, i, j);
     if (all_infinite(vid, s.w) || skip.skips(ee, i, j)) return;
-    const double D = o.thickness + pair_radius(P, ee, i, j);
+    const double D = pr.pair_thickness(ee, i, j) + pair_radius(P, ee, i, j);
     const Closest c = closest(ee, gather(vid, s.x0));
     if (!c.ok || c.d >= D) return;
     ++close;
@@ -250,7 +328,7 @@ inline int proximity_stage(const Primitives& P, const ContactOptions& o, const C
     const double vn1 = vn + dvn, cap = 0.1 * overlap / s.h;
     if (vn1 < cap) dvn += std::min(s.h * o.repulsion_stiffness * overlap, cap - vn1);
     if (dvn <= 0) return;
-    apply_relative(vid, c.alpha, s, with_friction(vrel, n, vn, dvn, o.friction));
+    apply_relative(vid, c.alpha, s, with_friction(vrel, n, vn, dvn, pr.pair_friction(ee, i, j)));
   };
   for (const auto& [p, t] : C.point_triangle)
     one(false, p, t);
@@ -267,7 +345,7 @@ struct CcdHit {
 
 /// CCD detection over x0 -> x0 + h v. zone_root: per vertex the zone root (-1: none) and rigid[root]:
 /// the zone moves rigidly (pairs inside it are not tested); empty spans: no zones yet.
-inline std::vector<CcdHit> detect(const Primitives& P, const ContactOptions& o, const CollisionFilter& f,
+inline std::vector<CcdHit> detect(const Primitives& P, const PairRules& pr, const CollisionFilter& f,
                                   const PairSkip& skip, const State& s, std::span<const int> zone_root,
                                   std::span<const std::uint8_t> rigid, ContactReport& rep) {
   const std::size_t nv = s.x0.size();
@@ -277,12 +355,10 @@ inline std::vector<CcdHit> detect(const Primitives& P, const ContactOptions& o, 
     x1[i] = s.x0[i] + s.h * s.v[i];
     disp[i] = (x1[i] - s.x0[i]).norm();
   }
-  const double dccd = ccd_thickness_fraction * o.thickness;
-  const Candidates C = candidate_pairs(P, s.x0, x1, dccd, f);
+  const Candidates C = candidate_pairs(P, s.x0, x1, ccd_thickness_fraction * pr.max_thickness, f);
   rep.broad_phase_pairs += static_cast<int>(C.point_triangle.size() + C.edge_edge.size());
   std::vector<CcdHit> hits;
   CcdOptions copt;
-  copt.tolerance = std::min(1e-6, 0.05 * dccd);
   copt.euclidean = true; // capsules and the thickness are Euclidean distances
   auto one = [&](bool ee, int i, int j) {
     const auto vid = pair_vertices(P, ee, i, j);
@@ -294,6 +370,7 @@ inline std::vector<CcdHit> detect(const Primitives& P, const ContactOptions& o, 
           }))
         return;
     }
+    const double dccd = ccd_thickness_fraction * pr.pair_thickness(ee, i, j);
     const double dpair = dccd + pair_radius(P, ee, i, j);
     // Cull: every point of a primitive moves at most its largest vertex displacement.
     const double da =
@@ -306,6 +383,7 @@ inline std::vector<CcdHit> detect(const Primitives& P, const ContactOptions& o, 
     if (c0.d - (da + db) > dpair * (1 + 1e-6) + 1e-12) return; // rounding margin, conservative
     const auto y1 = gather(vid, std::span<const Vec3>(x1));
     copt.thickness = dpair;
+    copt.tolerance = std::min(1e-6, 0.05 * dccd);
     ++rep.ccd_queries;
     const CcdResult r = ee ? edge_edge_ccd(y0[0], y0[1], y0[2], y0[3], y1[0], y1[1], y1[2], y1[3], copt)
                            : vertex_face_ccd(y0[0], y0[1], y0[2], y0[3], y1[0], y1[1], y1[2], y1[3], copt);
@@ -320,7 +398,7 @@ inline std::vector<CcdHit> detect(const Primitives& P, const ContactOptions& o, 
 }
 
 /// Stage b: one impulse per hit at its time of impact (header comment). Returns impulses applied.
-inline int ccd_impulses(const Primitives& P, const ContactOptions& o, const std::vector<CcdHit>& hits,
+inline int ccd_impulses(const Primitives& P, const PairRules& pr, const std::vector<CcdHit>& hits,
                         const State& s) {
   int applied = 0;
   for (const CcdHit& hit : hits) {
@@ -340,12 +418,14 @@ inline int ccd_impulses(const Primitives& P, const ContactOptions& o, const std:
       vn = -vn;
     }
     const double g0 = n.dot(relative(vid, c.alpha, s.x0));
-    const double target =
-        (pair_radius(P, hit.ee, hit.i, hit.j) + ccd_separation_fraction * o.thickness - g0) / s.h;
+    const double target = (pair_radius(P, hit.ee, hit.i, hit.j) +
+                           ccd_separation_fraction * pr.pair_thickness(hit.ee, hit.i, hit.j) - g0) /
+                          s.h;
     const double vn_new = std::max({vn, 0.0, target});
     const double dvn = vn_new - vn;
     if (!(dvn > 0)) continue;
-    if (apply_relative(vid, c.alpha, s, with_friction(vrel, n, vn, dvn, o.friction))) ++applied;
+    const double mu = pr.pair_friction(hit.ee, hit.i, hit.j);
+    if (apply_relative(vid, c.alpha, s, with_friction(vrel, n, vn, dvn, mu))) ++applied;
   }
   return applied;
 }
@@ -424,21 +504,22 @@ ContactReport resolve_contacts(const Primitives& P, const ContactOptions& o, std
                                std::span<Vec3> v, std::span<const double> inverse_mass, double h,
                                const PairSkip& skip = {}) {
   const double t_start = seconds_now();
-  check_contact_options(o);
+  check_contact_options(o, P);
   const detail::State s{x0, v, inverse_mass, h};
   detail::check_state(s, P);
   CollisionFilter f = o.filter;
   f.self_contact = o.self_contact;
+  const detail::PairRules pr(P, o);
   ContactReport rep;
   double t0 = seconds_now();
-  rep.proximity_pairs = detail::proximity_stage(P, o, f, skip, s, rep);
+  rep.proximity_pairs = detail::proximity_stage(P, o, pr, f, skip, s, rep);
   double t1 = seconds_now();
   rep.proximity_seconds = t1 - t0;
-  std::vector<detail::CcdHit> hits = detail::detect(P, o, f, skip, s, {}, {}, rep);
+  std::vector<detail::CcdHit> hits = detail::detect(P, pr, f, skip, s, {}, {}, rep);
   for (int it = 0; it < o.ccd_iterations && !hits.empty(); ++it) {
     ++rep.iterations;
-    rep.ccd_hits.push_back(detail::ccd_impulses(P, o, hits, s));
-    hits = detail::detect(P, o, f, skip, s, {}, {}, rep);
+    rep.ccd_hits.push_back(detail::ccd_impulses(P, pr, hits, s));
+    hits = detail::detect(P, pr, f, skip, s, {}, {}, rep);
   }
   t0 = seconds_now();
   rep.ccd_seconds = t0 - t1;
@@ -482,7 +563,7 @@ ContactReport resolve_contacts(const Primitives& P, const ContactOptions& o, std
         rigid[static_cast<std::size_t>(r)] = detail::rigid_zone(zone, s) ? 1 : 0;
         rep.zone_vertices += static_cast<int>(zone.size());
       }
-      hits = detail::detect(P, o, f, skip, s, root_of, rigid, rep);
+      hits = detail::detect(P, pr, f, skip, s, root_of, rigid, rep);
     }
   }
   t1 = seconds_now();
@@ -555,7 +636,7 @@ class BridsonContactStage final : public ContactStage {
 public:
   BridsonContactStage(Primitives P, const Eigen::VectorXd& mass, ContactOptions o)
       : P_(std::move(P)), o_(std::move(o)) {
-    check_contact_options(o_);
+    check_contact_options(o_, P_);
     if (mass.size() < 3 * P_.vertex_count)
       raise<input_error>("make_contact: ", mass.size(), " masses for ", P_.vertex_count, " vertices");
     mass_.resize(static_cast<std::size_t>(P_.vertex_count));
