@@ -191,10 +191,11 @@ struct PairRules {
   const Primitives* P = nullptr;
   std::span<const double> thickness_of, friction_of;
   double thickness = 0, friction = 0, max_thickness = 0;
+  BroadPhase broad_phase = BroadPhase::bvh;
 
   PairRules(const Primitives& prims, const ContactOptions& o)
       : P(&prims), thickness_of(o.component_thickness), friction_of(o.component_friction),
-        thickness(o.thickness), friction(o.friction), max_thickness(o.thickness) {
+        thickness(o.thickness), friction(o.friction), max_thickness(o.thickness), broad_phase(o.broad_phase) {
     if (!thickness_of.empty()) max_thickness = *std::max_element(thickness_of.begin(), thickness_of.end());
   }
   [[nodiscard]] std::array<std::size_t, 2> components(bool ee, int i, int j) const {
@@ -307,7 +308,7 @@ inline std::array<Vec3, 4> gather(const std::array<int, 4>& vid, std::span<const
 inline int proximity_stage(const Primitives& P, const ContactOptions& o, const PairRules& pr,
                            const CollisionFilter& f, const PairSkip& skip, const State& s,
                            ContactReport& rep) {
-  const Candidates C = candidate_pairs(P, s.x0, s.x0, pr.max_thickness, f, o.broad_phase);
+  const Candidates C = candidate_pairs(P, s.x0, s.x0, pr.max_thickness, f, pr.broad_phase);
   rep.broad_phase_pairs += static_cast<int>(C.point_triangle.size() + C.edge_edge.size());
   int close = 0;
   auto one = [&](bool ee, int i, int j) {
@@ -357,7 +358,7 @@ inline std::vector<CcdHit> detect(const Primitives& P, const PairRules& pr, cons
     disp[i] = (x1[i] - s.x0[i]).norm();
   }
   const Candidates C =
-      candidate_pairs(P, s.x0, x1, ccd_thickness_fraction * pr.max_thickness, f, o.broad_phase);
+      candidate_pairs(P, s.x0, x1, ccd_thickness_fraction * pr.max_thickness, f, pr.broad_phase);
   rep.broad_phase_pairs += static_cast<int>(C.point_triangle.size() + C.edge_edge.size());
   std::vector<CcdHit> hits;
   CcdOptions copt;
