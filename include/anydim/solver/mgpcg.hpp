@@ -393,7 +393,16 @@ private:
     if (l + 1 == levels_.size()) {
       for (std::size_t k = 0; k < coarse_ids_.size(); ++k)
         coarse_b_[static_cast<Eigen::Index>(k)] = b[coarse_ids_[k]];
-      coarse_x_.noalias() = coarse_inv_ * coarse_b_;
+      // x_c = A_c^+ b_c, column by column (m <= coarsest_size): a plain loop rather than Eigen's GEMV,
+      // whose blocked kernels each TU that instantiates the multigrid (float and double) would compile
+      const Eigen::Index m = coarse_inv_.rows();
+      coarse_x_.setZero();
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const T bj = coarse_b_[j];
+        const T* col = coarse_inv_.data() + j * m;
+        for (Eigen::Index i = 0; i < m; ++i)
+          coarse_x_[i] += col[i] * bj;
+      }
       std::fill(x, x + L.size, T(0));
       for (std::size_t k = 0; k < coarse_ids_.size(); ++k)
         x[coarse_ids_[k]] = coarse_x_[static_cast<Eigen::Index>(k)];
