@@ -38,10 +38,10 @@ if(BUILD_TESTING OR ANYDIM_BUILD_TESTS)
     ARGS --reps 1
     CHECKS
       # the contact stage keeps the mesh intersection free after every frame (CGAL exact predicates),
-      # and no cloth vertex ever gets inside the sphere (it does without contact: the check is live)
+      # and no cloth vertex ever gets inside the tet ball (it does without contact: the check is live)
       "n16_max_intersections==0"
-      "n16_max_inside_sphere_on==0"
-      "n16_max_inside_sphere_off>0"
+      "n16_max_inside_ball_on==0"
+      "n16_max_inside_ball_off>0"
       # the spatial hash finds the same candidate pairs as the BVH, so the run is the same
       "n16_hash_same_pairs==1"
       # the rod pile and the shell on the rod grid: intersection free after every frame as well

@@ -1,4 +1,4 @@
-// Cloth falling onto a fixed sphere and folding on itself, stepped by ImplicitEuler with and without the
+// Cloth falling onto a fixed tet ball and folding on itself, stepped by ImplicitEuler with and without the
 // contact stage (Bridson, Fedkiw and Anderson 2002, "Robust treatment of collisions, contact and
 // friction for cloth animation": proximity repulsion, CCD impulses, rigid impact zones). Reports
 // ms/frame with contact on and off, the contact stage's share and its per-stage times, pair counts
@@ -13,6 +13,7 @@
 #include <anydim/elastic.hpp>
 #include <anydim/integrate.hpp>
 #include <anydim/mesh/generate.hpp>
+#include <anydim/mesh/merge.hpp>
 #include <anydim/precompiled/elastic.hpp> // extern instantiations when anydim::precompiled is linked
 
 #include "contact_scenes.hpp"
@@ -25,6 +26,8 @@
 using namespace anydim;
 
 namespace {
+constexpr double ball_radius = 0.12;
+
 struct Run {
   double seconds = 0, contact_seconds = 0;
   contact::ContactReport contact;
@@ -89,20 +92,19 @@ Run run(int n, int frames, int substeps, bool with_contact, bool no_retry, bool 
   go.material.poisson = 0.3;
   go.material.thickness = 1e-3;
   go.material.density = 300.0;
-  SimplicialComplex cloth = make_rectangle_shell(0.6, 0.6, n, n, go);
-  // Off-centre over the sphere, so that the overhanging side folds onto itself.
-  transform_vertices(cloth, [](const Vec3& p) { return Vec3(p.x() - 0.2, p.y() - 0.3, 0.16); });
-  ElasticScene s = scene_from_mesh(cloth);
-  const int nc = static_cast<int>(s.positions.size());
-  const SimplicialComplex sphere = make_sphere_shell(0.12, 3, go);
-  for (const Vec3& p : sphere.positions())
-    s.positions.push_back(p);
-  for (int t = 0; t < sphere.count<2>(); ++t) {
-    auto f = sphere.simplex<2>(t);
-    s.triangles.push_back({f[0] + nc, f[1] + nc, f[2] + nc});
-    s.triangle_materials.push_back(0);
-  }
-  auto model = build_model<ShellParts>(s);
+  SimplicialComplex c = make_rectangle_shell(0.6, 0.6, n, n, go);
+  // Off-centre over the ball, so that the overhanging side folds onto itself.
+  transform_vertices(c, [](const Vec3& p) { return Vec3(p.x() - 0.2, p.y() - 0.3, 0.16); });
+  const int nc = c.vertex_count();
+  // The obstacle: a fixed tet ball of radius 0.12 (a 10^3 box of tets mapped radially, p -> R p
+  // |p|_inf / |p|_2: cube shells onto spheres; 6000 tets, 1200 boundary triangles on the sphere).
+  SimplicialComplex ball = make_box_solid(Vec3(-1, -1, -1), Vec3(1, 1, 1), {10, 10, 10}, BoxSplit::six, go);
+  transform_vertices(ball, [](const Vec3& p) {
+    const double l2 = p.norm();
+    return l2 > 0 ? Vec3(p * (ball_radius * p.cwiseAbs().maxCoeff() / l2)) : p;
+  });
+  merge_into(c, ball, 0.0); // the ball's vertices come after the cloth's (nothing to weld)
+  auto model = build_model<MixedParts>(scene_from_mesh(c)); // shells + solids (precompiled)
   IntegratorOptions opt;
   opt.dt = 1.0 / (60.0 * substeps); // a frame is 1/60 s in `substeps` steps
   opt.mass_damping = 0.5;
@@ -115,18 +117,20 @@ Run run(int n, int frames, int substeps, bool with_contact, bool no_retry, bool 
   const int nv = model.layout().vertices;
   for (int v = nc; v < nv; ++v)
     sim.pin_vertex(v);
-  const contact::Primitives P = contact::make_primitives(nv, s.triangles, {}, {});
   contact::ContactOptions co;
   co.thickness = 2e-3;
   co.friction = 0.3;
   co.broad_phase = broad;
-  if (with_contact) sim.set_contact(contact::make_contact(P, model.mass(), co));
+  // primitives from the complex: the cloth's triangles and the ball's boundary triangles
+  const auto stage = contact::make_contact(c, model.mass(), co);
+  const contact::Primitives& P = stage->primitives();
+  if (with_contact) sim.set_contact(stage);
   Run r;
   for (int f = 0; f < frames; ++f) {
     const Frame fr = step_frame(sim, P, nv, substeps, with_contact, r);
-    int inside = 0; // cloth vertices inside the sphere's inscribed polyhedron (radius >= 0.98 R here)
+    int inside = 0; // cloth vertices inside the ball (its boundary triangles are >= 0.99 R from the centre)
     for (int i = 0; i < nc; ++i)
-      if (sim.position(i).norm() < 0.98 * 0.12) ++inside;
+      if (sim.position(i).norm() < 0.98 * ball_radius) ++inside;
     r.max_inside = std::max(r.max_inside, inside);
     r.max_frame_share = std::max(r.max_frame_share, fr.contact_seconds / fr.seconds);
     if (progress && (f + 1) % 10 == 0) // long runs: a line per 10 frames on stderr
@@ -194,7 +198,7 @@ int main(int argc, char** argv) {
   std::printf("%-8s %8s %10s %10s %8s %9s %9s %9s %8s %8s %6s %6s\n", "cloth", "frames", "off ms/f",
               "on ms/f", "share", "prox ms", "ccd ms", "zone ms", "bp/f", "ccdq/f", "zones", "isect");
   std::printf(
-      "(Newton iterations per frame off / on, cloth vertices inside the sphere off / on: after the table)\n");
+      "(Newton iterations per frame off / on, cloth vertices inside the ball off / on: after the table)\n");
   for (int n : sizes) {
     const Run off = no_off ? Run{} : run(n, frames, substeps, false, no_retry, false);
     const Run on = run(n, frames, substeps, true, no_retry, progress);
@@ -206,7 +210,7 @@ int main(int argc, char** argv) {
                 1e3 * on.contact.proximity_seconds / F, 1e3 * on.contact.ccd_seconds / F,
                 1e3 * on.contact.zone_seconds / F, on.contact.broad_phase_pairs / F,
                 on.contact.ccd_queries / F, on.contact.impact_zones, on.max_intersections);
-    std::printf("         Newton/frame %.1f / %.1f, max vertices inside the sphere %d / %d\n",
+    std::printf("         Newton/frame %.1f / %.1f, max vertices inside the ball %d / %d\n",
                 static_cast<double>(off.newton) / std::max(1, off.frames), static_cast<double>(on.newton) / F,
                 off.max_inside, on.max_inside);
     std::printf("         largest contact share of one frame %.1f %%%s\n", 100 * on.max_frame_share,
@@ -246,8 +250,8 @@ int main(int argc, char** argv) {
     res.set(k + "lowest_z_on", on.lowest);
     res.set(k + "newton_per_frame_off", static_cast<double>(off.newton) / std::max(1, off.frames));
     res.set(k + "newton_per_frame_on", static_cast<double>(on.newton) / F);
-    res.set(k + "max_inside_sphere_off", off.max_inside);
-    res.set(k + "max_inside_sphere_on", on.max_inside);
+    res.set(k + "max_inside_ball_off", off.max_inside);
+    res.set(k + "max_inside_ball_on", on.max_inside);
     res.set(k + "lowest_z_off", off.lowest);
   }
   // Rod and shell scenes (fixed sizes, also in --quick): the test_response scenes.
