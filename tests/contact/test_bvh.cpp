@@ -122,6 +122,10 @@ TEST_CASE("SpatialHash: self and two-set candidate sets equal brute force, overs
   bad.extend(Vec3(NAN, 0, 0));
   CHECK_THROWS_AS(hash_self({bad, touch[0]}), input_error);
   CHECK_THROWS_AS(hash_two({touch[0]}, {Aabb{}}), input_error); // empty box
+  Aabb far_lo, far_hi; // finite boxes whose union spans more than the double range
+  far_lo.extend(Vec3(-1e308, 0, 0));
+  far_hi.extend(Vec3(1e308, 0, 0));
+  CHECK_THROWS_AS(hash_self({far_lo, far_hi}), input_error);
 }
 
 TEST_CASE("make_primitives: deduplicated edges, rods, points, components") {

@@ -11,9 +11,9 @@
 //
 // Contract (as Bvh): self_query / query report every pair of boxes whose (closed) boxes overlap
 // exactly once -- (i, j) with i < j for the self query, (i in a, j in b) for two sets -- and no other
-// pair. Cost O(n log n + k + m) (sort of the cell entries; m = cell entries visited), independent of
-// the scene's history (nothing to refit or rebuild). Boxes must be finite and non-empty (lo <= hi);
-// others raise anydim::input_error.
+// pair. Cost O(n + k + m) (m = cell entries made and visited), independent of the scene's history
+// (nothing to refit or rebuild). Boxes must be finite and non-empty (lo <= hi) and their union less
+// wide than the double range; others raise anydim::input_error.
 #include <anydim/contact/bvh.hpp>
 #include <anydim/core/errors.hpp>
 
@@ -61,7 +61,8 @@ private:
   /// items[begin[s], begin[s] + count[s]). Filled in two passes (count, then place): O(m).
   struct Table {
     std::vector<std::uint64_t> keys; // slot -> cell key (empty_key: free)
-    std::vector<int> begin, count, items;
+    std::vector<std::size_t> begin;  // slot -> first item
+    std::vector<int> count, items;
     std::vector<Cell> lo_cell;  // per box of the set: the cell of its lower corner
     std::vector<int> oversized; // boxes kept out of the table (ascending)
     std::uint64_t mask = 0;
@@ -99,7 +100,8 @@ private:
     g.origin = lo;
     const double span = (hi - lo).maxCoeff();
     g.cell = std::max({extent / static_cast<double>(n), span / double((1 << 21) - 2), 1e-300});
-    if (!(g.cell > 0.0 && std::isfinite(g.cell))) g.cell = 1.0;
+    if (!(std::isfinite(span) && std::isfinite(g.cell))) // coordinates of magnitude ~1e308
+      raise<input_error>("SpatialHash: the boxes span more than the double range (", span, ")");
     return g;
   }
 
@@ -161,18 +163,18 @@ private:
           t.keys[s] = k;
           ++t.count[s];
         });
-    int offset = 0;
+    std::size_t offset = 0;
     for (std::size_t s = 0; s < size; ++s) {
       t.begin[s] = offset;
-      offset += t.count[s];
+      offset += static_cast<std::size_t>(t.count[s]);
       t.count[s] = 0;
     }
-    t.items.resize(static_cast<std::size_t>(offset));
+    t.items.resize(offset);
     for (std::size_t j = 0; j < b.size(); ++j) // pass 2: place them
       if (in_table(j))
         for_cells(t.lo_cell[j], hi_cell[j], [&](const Cell& c) {
           const std::size_t s = t.slot(key(c));
-          t.items[static_cast<std::size_t>(t.begin[s] + t.count[s]++)] = static_cast<int>(j);
+          t.items[t.begin[s] + static_cast<std::size_t>(t.count[s]++)] = static_cast<int>(j);
         });
     return t;
   }
@@ -196,8 +198,8 @@ private:
     for_cells(lo, hi, [&](const Cell& c) {
       const std::size_t s = t.slot(key(c));
       if (t.keys[s] == Table::empty_key) return;
-      for (int q = t.begin[s], e = t.begin[s] + t.count[s]; q < e; ++q) {
-        const int j = t.items[static_cast<std::size_t>(q)];
+      for (std::size_t q = t.begin[s], e = t.begin[s] + static_cast<std::size_t>(t.count[s]); q < e; ++q) {
+        const int j = t.items[q];
         // report from the cell of the larger lower corner only (once per pair); floor is monotone,
         // so that cell is the component-wise maximum of the two lower corners' cells
         const Cell& o = t.lo_cell[static_cast<std::size_t>(j)];
