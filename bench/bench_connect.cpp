@@ -1,4 +1,4 @@
-// Cost of the connection energies per stencil, next to their derivative error (DESIGN 3: time and
+// Cost of the connection energies per stencil, next to their derivative error (docs/design.md §3: time and
 // error side by side). For every side pair of the builder (10 point, 5 curve) one stencil in a
 // deformed configuration: the time of a value evaluation, of value + gradient + exact Hessian, and of
 // the full evaluation with the PSD projection, the ratio to a discrete-elastic-rod joint evaluated

@@ -1,5 +1,5 @@
 #pragma once
-// Benchmark / experiment harness (DESIGN 3): a human table on stdout and a flat JSON object
+// Benchmark / experiment harness (docs/design.md §3): a human table on stdout and a flat JSON object
 // (name -> number) in results/<program>.json (or where --out says). Timings are best-of-k wall
 // clock; compare them as ratios within one run, never across machines.
 #include <algorithm>
@@ -28,10 +28,14 @@ struct Args {
   Args(int argc, char** argv, std::string name) : program(std::move(name)) {
     for (int i = 1; i < argc; ++i) {
       std::string a = argv[i];
-      if (a == "--out" && i + 1 < argc) out = argv[++i];
-      else if (a == "--quick") quick = true;
-      else if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-      else rest.push_back(a);
+      if (a == "--out" && i + 1 < argc)
+        out = argv[++i];
+      else if (a == "--quick")
+        quick = true;
+      else if (a == "--reps" && i + 1 < argc)
+        reps = std::max(1, std::atoi(argv[++i]));
+      else
+        rest.push_back(a);
     }
   }
   [[nodiscard]] bool has(const std::string& flag) const {
@@ -98,19 +102,24 @@ public:
   void print() const {
     std::vector<std::size_t> w(header_.size(), 0);
     auto upd = [&](const std::vector<std::string>& r) {
-      for (std::size_t i = 0; i < r.size() && i < w.size(); ++i) w[i] = std::max(w[i], r[i].size());
+      for (std::size_t i = 0; i < r.size() && i < w.size(); ++i)
+        w[i] = std::max(w[i], r[i].size());
     };
     upd(header_);
-    for (auto& r : rows_) upd(r);
+    for (auto& r : rows_)
+      upd(r);
     auto line = [&](const std::vector<std::string>& r) {
       for (std::size_t i = 0; i < w.size(); ++i)
-        std::printf("%-*s%s", static_cast<int>(w[i]), i < r.size() ? r[i].c_str() : "", i + 1 < w.size() ? "  " : "\n");
+        std::printf("%-*s%s", static_cast<int>(w[i]), i < r.size() ? r[i].c_str() : "",
+                    i + 1 < w.size() ? "  " : "\n");
     };
     line(header_);
     std::size_t total = 0;
-    for (auto x : w) total += x + 2;
+    for (auto x : w)
+      total += x + 2;
     std::printf("%s\n", std::string(total, '-').c_str());
-    for (auto& r : rows_) line(r);
+    for (auto& r : rows_)
+      line(r);
   }
 
 private:

@@ -1,7 +1,7 @@
 #pragma once
 // Umbrella header of the connect module: sides and frames, point and curve connections with
-// incremental angles, classification of a tagged mesh and the model builder (thesis ch. 5; DESIGN 1.7).
-// Not included: connect/classify_json.hpp (the connection list as JSON; parses nlohmann/json.hpp).
+// incremental angles, classification of a tagged mesh and the model builder (thesis ch. 5; docs/design.md
+// §1.7). Not included: connect/classify_json.hpp (the connection list as JSON; parses nlohmann/json.hpp).
 #include <anydim/connect/build.hpp>
 #include <anydim/connect/classify.hpp>
 #include <anydim/connect/connection_kinds.hpp>

@@ -1,7 +1,7 @@
 #pragma once
 // Umbrella header of the elastic module: dual numbers, the simplex element over K and its
 // densities, hinge bending, discrete elastic rods, rod frames, the model container and the scene
-// builder (thesis ch. 4; DESIGN 1.6).
+// builder (thesis ch. 4; docs/design.md §1.6).
 #include <anydim/elastic/density.hpp>
 #include <anydim/elastic/density_concepts.hpp>
 #include <anydim/elastic/discrete_elastic_rod.hpp>

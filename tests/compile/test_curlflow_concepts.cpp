@@ -3,7 +3,7 @@
 #include <anydim/baseline/vector_poisson.hpp>
 #include <anydim/curlflow.hpp>
 
-// DESIGN 1.9: Curl-Flow without solids (the module header and every reconstruction above) pulls in
+// docs/design.md §1.9: Curl-Flow without solids (the module header and every reconstruction above) pulls in
 // no solid-boundary, closest-point, KKT or CGAL code -- those live in curlflow/solid_*.hpp only.
 #if defined(ANYDIM_CURLFLOW_SOLID_BOUNDARY_INCLUDED) || defined(ANYDIM_CURLFLOW_SOLID_POTENTIAL_INCLUDED) || \
     defined(ANYDIM_CURLFLOW_SOLID_RAMP_INCLUDED) || defined(CGAL_VERSION_NR)

@@ -1,4 +1,4 @@
-// CurlFlow<D, N> (thesis §11.1.2, §12.1.3, §12.3.1; DESIGN 1.4-1.5): pointwise divergence free,
+// CurlFlow<D, N> (thesis §11.1.2, §12.1.3, §12.3.1; docs/design.md §1.4-1.5): pointwise divergence free,
 // exact closed walls with ramping, Jacobian consistent with the velocity, no ramp work far from
 // walls -- 2D and 3D, N = 1, 2, 3 from one body.
 #include "support.hpp"

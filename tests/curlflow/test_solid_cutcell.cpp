@@ -1,5 +1,5 @@
 // Cut-cell sweeping, extrapolation into solids and the approximate gauge through solids (thesis
-// §11.2.1-11.2.2 eq. 11.6, §12.2.1-12.2.2 eq. 12.8-12.9; DESIGN 1.2-1.3): the uniform sweep fed the
+// §11.2.1-11.2.2 eq. 11.6, §12.2.1-12.2.2 eq. 12.8-12.9; docs/design.md §1.2-1.3): the uniform sweep fed the
 // stretched fluxes W u of the cut-cell projection. Zero flux through fully solid edges/faces is what
 // copies psi along grid lines through a solid (the §11.2.2 extrapolation rule), so the 2D potential
 // is one constant on every solid node of a static solid, and the sweep's entry and exit values

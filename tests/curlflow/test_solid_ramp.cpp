@@ -1,4 +1,4 @@
-// Exact solid boundaries by additive ramping (thesis eq. 11.8, 12.11-12.13; DESIGN 1.5): zero normal
+// Exact solid boundaries by additive ramping (thesis eq. 11.8, 12.11-12.13; docs/design.md §1.5): zero normal
 // velocity on the solid surface and zero analytic divergence everywhere, 2D and 3D from one code path,
 // for a ball from a cut-cell flow, a rotated box (sharp corners / edges), a random star, an annulus /
 // torus (genus 1), a solid through a domain wall and a solid thinner than 0.2 h.

@@ -1,4 +1,4 @@
-// Parallel sweeping (thesis §11.1.1, §12.1.1; DESIGN 1.2): dpsi = u for discretely divergence-free
+// Parallel sweeping (thesis §11.1.1, §12.1.1; docs/design.md §1.2): dpsi = u for discretely divergence-free
 // face velocities in 2D and 3D from one code path, every wall type, and the input checks.
 #include "support.hpp"
 

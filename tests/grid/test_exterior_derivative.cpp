@@ -1,4 +1,4 @@
-// Discrete exterior derivative on the cubical complex, 2D and 3D from one body (DESIGN 1.1).
+// Discrete exterior derivative on the cubical complex, 2D and 3D from one body (docs/design.md §1.1).
 #include <anydim/grid.hpp>
 
 #include <doctest/doctest.h>

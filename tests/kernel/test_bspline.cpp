@@ -1,4 +1,4 @@
-// B-spline kernels of any degree and the tensor-product stencil (DESIGN 1.4, eq. 9.23).
+// B-spline kernels of any degree and the tensor-product stencil (docs/design.md §1.4, eq. 9.23).
 #include <anydim/kernel.hpp>
 
 #include <doctest/doctest.h>
@@ -16,16 +16,20 @@ struct Deg {
 double closed_form(int N, double t) {
   const double x = std::abs(t);
   switch (N) {
-  case 1: return x < 1 ? 1 - x : 0;
-  case 2: return x < 0.5 ? 0.75 - x * x : (x < 1.5 ? 0.5 * (1.5 - x) * (1.5 - x) : 0);
-  case 3: return x < 1 ? 0.5 * x * x * x - x * x + 2.0 / 3.0 : (x < 2 ? (2 - x) * (2 - x) * (2 - x) / 6.0 : 0);
-  default: return NAN;
+  case 1:
+    return x < 1 ? 1 - x : 0;
+  case 2:
+    return x < 0.5 ? 0.75 - x * x : (x < 1.5 ? 0.5 * (1.5 - x) * (1.5 - x) : 0);
+  case 3:
+    return x < 1 ? 0.5 * x * x * x - x * x + 2.0 / 3.0 : (x < 2 ? (2 - x) * (2 - x) * (2 - x) / 6.0 : 0);
+  default:
+    return NAN;
   }
 }
 } // namespace
 
-TEST_CASE_TEMPLATE("B-spline weights: partition of unity, linear reproduction, closed forms", T, Deg<1>, Deg<2>,
-                   Deg<3>, Deg<4>, Deg<5>) {
+TEST_CASE_TEMPLATE("B-spline weights: partition of unity, linear reproduction, closed forms", T, Deg<1>,
+                   Deg<2>, Deg<3>, Deg<4>, Deg<5>) {
   constexpr int N = T::value;
   using K = BSpline<N>;
   static_assert(Kernel1D<K>);
@@ -87,12 +91,14 @@ TEST_CASE_TEMPLATE("B-spline of degree N is C^{N-1} across knots", T, Deg<2>, De
   }
   if constexpr (N >= 3) {
     const auto s1 = K::template weights<2>(1.0), s0 = K::template weights<2>(0.0);
-    for (int k = 0; k < N; ++k) CHECK(s1[k + 1] == doctest::Approx(s0[k]).epsilon(1e-13));
+    for (int k = 0; k < N; ++k)
+      CHECK(s1[k + 1] == doctest::Approx(s0[k]).epsilon(1e-13));
   }
   // The N-th derivative jumps somewhere (otherwise the kernel would be a polynomial).
   const auto j1 = K::template weights<N>(0.999999999), j0 = K::template weights<N>(0.0);
   double jump = 0;
-  for (int k = 0; k < N; ++k) jump = std::max(jump, std::abs(j1[k + 1] - j0[k]));
+  for (int k = 0; k < N; ++k)
+    jump = std::max(jump, std::abs(j1[k + 1] - j0[k]));
   CHECK(jump > 0.5);
 }
 
@@ -109,7 +115,8 @@ TEST_CASE("Tensor stencil with a different degree per axis reproduces polynomial
   std::uniform_real_distribution<double> U(0.0, 1.0);
   for (int s = 0; s < 100; ++s) {
     Vec3 x;
-    for (int a = 0; a < 3; ++a) x[a] = lat.origin()[a] + U(rng) * lat.cells(a) * lat.h();
+    for (int a = 0; a < 3; ++a)
+      x[a] = lat.origin()[a] + U(rng) * lat.cells(a) * lat.h();
     REQUIRE(St::covers(f, x));
     const auto r = St::evaluate<2>(f, x);
     CHECK(r.value == doctest::Approx(g(x)).epsilon(1e-12));
@@ -122,14 +129,15 @@ TEST_CASE("Tensor stencil with a different degree per axis reproduces polynomial
   CHECK_THROWS_AS((void)St::evaluate_checked<1>(tiny, lat.origin()), input_error);
 }
 
-TEST_CASE_TEMPLATE("Stencil gradient and Hessian match finite differences of the stencil value", T, Deg<1>, Deg<2>,
-                   Deg<3>) {
+TEST_CASE_TEMPLATE("Stencil gradient and Hessian match finite differences of the stencil value", T, Deg<1>,
+                   Deg<2>, Deg<3>) {
   constexpr int N = T::value;
   Lattice<2> lat({5, 5}, 0.3);
   Field<2> f(lat, 0, 3);
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> U(-1, 1);
-  for (auto& v : f.storage()) v = U(rng);
+  for (auto& v : f.storage())
+    v = U(rng);
   using St = UniformStencil<2, N>;
   const Vec2 x(0.77, 0.61);
   const auto r = St::template evaluate<2>(f, x);

@@ -1,7 +1,7 @@
 #pragma once
 // What a procedural (Curl-Noise style) velocity field is built from (thesis §9.3.1, Bridson et al.
 // 2007): a potential psi(x) -- a scalar stream function in 2D, a vector potential in 3D, i.e. the
-// binomial(D, D-2) components of a (D-2)-form (DESIGN 1.1) -- and a distance d(x) to the boundary.
+// binomial(D, D-2) components of a (D-2)-form (docs/design.md §1.1) -- and a distance d(x) to the boundary.
 // Both are sampled as second-order jets (value, gradient, Hessian) so that the ramped velocity
 // u = curl psi' and its Jacobian are analytic.
 #include <anydim/core/dimension.hpp>

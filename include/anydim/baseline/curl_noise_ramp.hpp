@@ -10,7 +10,7 @@
 // normal direction and damps the tangential (free-slip) velocity near walls (Fig. 9.5(c), 11.6).
 //
 // One code path over D: the curl of a (D-2)-form potential is u_a = sum eps(a, b, S_p) d_b psi_p
-// (Levi-Civita contracted with the potential component's axes S_p; DESIGN 1.1), which is
+// (Levi-Civita contracted with the potential component's axes S_p; docs/design.md §1.1), which is
 // u = (d psi/dy, -d psi/dx) in 2D (eq. 9.16) and u = curl psi in 3D. The velocity and its Jacobian
 // are analytic (product rule on the jets of psi, d and psi_t), so trace(J) = 0 to round-off wherever
 // the jets are smooth.

@@ -1,6 +1,6 @@
 #pragma once
 // From a classified mesh to energy terms: the sides of every connection (thesis §5.1.3, §5.2) and
-// the PointConnection / CurveConnection stencils, appended to an elastic model (DESIGN 1.7, 1.9).
+// the PointConnection / CurveConnection stencils, appended to an elastic model (docs/design.md §1.7, 1.9).
 //
 //   auto cm = build_connected_model(mesh);                 // classify + model + connections
 //   auto cm = build_connected_model(mesh, list, options);  // with edited settings (list from classify)
@@ -15,7 +15,7 @@
 //                side A does when the rest axes are not aligned (it turns d about m3). Rods are the
 //                parts that get twisted (scripted rotations, torsion), shells and solids rarely;
 //   curve sides  RodEdgeSide < ShellBoundaryEdgeSide < SurfaceEdgeSide: 5 CurveConnection types;
-// a scene without a pair leaves its term empty, which costs nothing at run time (DESIGN 1.9); a kind
+// a scene without a pair leaves its term empty, which costs nothing at run time (docs/design.md §1.9); a kind
 // outside ConnectionKinds is not compiled at all, and a mesh that needs it is an input_error.
 //
 // Side choice per component at a shared vertex v:

@@ -1,6 +1,6 @@
 #pragma once
 // Automatic classification of the connections of a tagged, conforming, possibly non-manifold
-// simplicial mesh (thesis ch. 2, Fig. 2.1 / 2.2, §5 intro; DESIGN 1.7).
+// simplicial mesh (thesis ch. 2, Fig. 2.1 / 2.2, §5 intro; docs/design.md §1.7).
 //
 // Components. The tagged simplices of each model split into components:
 //   rods    tagged edges joined at vertices with exactly two tagged rod edges of the same material

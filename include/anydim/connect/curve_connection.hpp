@@ -1,6 +1,6 @@
 #pragma once
 // CurveConnection<SideA, SideB, Policy>: the elastic joint along a curve of edges shared by two
-// components (thesis §5.2; DESIGN 1.7), one template for every pair of edge sides -- a rod embedded
+// components (thesis §5.2; docs/design.md §1.7), one template for every pair of edge sides -- a rod embedded
 // in a shell (boundary or interior) or in a solid, shell-solid and solid-solid along a surface
 // curve, shell-shell at a non-manifold edge.
 //

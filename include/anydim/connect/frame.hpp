@@ -5,7 +5,7 @@
 // vertex (point connection) or edge (curve connection). m3 / n3 are the twisting axes (the rod
 // centreline, a shell's bisector or vertex normal, a solid's inward normal, or the shared edge).
 // All functions are templates over the scalar type so that the energies built from them are
-// differentiated exactly by Dual<N> (DESIGN 1.7).
+// differentiated exactly by Dual<N> (docs/design.md §1.7).
 //
 //   Frame<T>                         {m1, m2, m3}
 //   oriented(f, s)                   {m1, s m2, s m3}: the same frame with the axis reversed (s = -1)

@@ -1,6 +1,6 @@
 #pragma once
 // PointConnection<SideA, SideB, Policy>: the elastic joint at a vertex shared by two components
-// (thesis §5.1; DESIGN 1.7), one template for every pair of sides -- rod-rod junctions of any
+// (thesis §5.1; docs/design.md §1.7), one template for every pair of sides -- rod-rod junctions of any
 // valence (stacked pairwise), rod-shell, rod-solid, shell-shell, shell-solid, solid-solid.
 //
 // Frames: side A's frame is used with its axis reversed (m3 pointing INTO the shared vertex), side

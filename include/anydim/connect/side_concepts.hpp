@@ -1,6 +1,6 @@
 #pragma once
 // The Side concept: one side of a connection (thesis §5.1.3 and "Choosing Coordinate Frames at
-// Edges", §5.2; DESIGN 1.7).
+// Edges", §5.2; docs/design.md §1.7).
 //
 // A side is the part of one component that a connection looks at: a fixed list of vertex slots
 // (the shared vertex or edge first) and rod-angle slots, and a rule producing the orthonormal frame

@@ -50,6 +50,14 @@ struct Aabb {
   [[nodiscard]] Vec3 centre() const { return 0.5 * (lo + hi); }
 };
 
+/// Raises input_error (naming `what` and the box) unless every box is finite and non-empty (lo <= hi).
+inline void check_boxes(std::span<const Aabb> boxes, const char* what) {
+  for (std::size_t i = 0; i < boxes.size(); ++i)
+    if (!(boxes[i].lo.allFinite() && boxes[i].hi.allFinite() &&
+          (boxes[i].lo.array() <= boxes[i].hi.array()).all()))
+      raise<input_error>(what, ": box ", i, " is empty or has non-finite coordinates");
+}
+
 class Bvh {
 public:
   Bvh() = default;
@@ -57,7 +65,7 @@ public:
 
   void build(std::span<const Aabb> boxes, int leaf_size = 4) {
     if (leaf_size < 1) raise<input_error>("Bvh::build: leaf_size must be >= 1 (got ", leaf_size, ")");
-    check(boxes, "Bvh::build");
+    check_boxes(boxes, "Bvh::build");
     leaf_size_ = leaf_size;
     boxes_.assign(boxes.begin(), boxes.end());
     items_.resize(boxes.size());
@@ -73,7 +81,7 @@ public:
   void refit(std::span<const Aabb> boxes) {
     if (boxes.size() != boxes_.size())
       raise<input_error>("Bvh::refit: ", boxes.size(), " boxes for a tree built over ", boxes_.size());
-    check(boxes, "Bvh::refit");
+    check_boxes(boxes, "Bvh::refit");
     boxes_.assign(boxes.begin(), boxes.end());
     for (std::size_t n = nodes_.size(); n-- > 0;) { // children come after their parent
       Node& nd = nodes_[n];
@@ -149,13 +157,6 @@ private:
     int left = -1, right = -1; // children (left < 0: leaf)
     int begin = 0, end = 0;    // leaf: items_[begin, end)
   };
-
-  static void check(std::span<const Aabb> boxes, const char* what) {
-    for (std::size_t i = 0; i < boxes.size(); ++i)
-      if (!(boxes[i].lo.allFinite() && boxes[i].hi.allFinite() &&
-            (boxes[i].lo.array() <= boxes[i].hi.array()).all()))
-        raise<input_error>(what, ": box ", i, " is empty or has non-finite coordinates");
-  }
 
   template <class F>
   void emit_self(int i, int j, F& on_pair) const {

@@ -75,20 +75,12 @@ private:
     }
   };
 
-  static void check(std::span<const Aabb> boxes) {
-    for (std::size_t i = 0; i < boxes.size(); ++i)
-      for (int k = 0; k < 3; ++k)
-        if (!(std::isfinite(boxes[i].lo[k]) && std::isfinite(boxes[i].hi[k]) &&
-              boxes[i].lo[k] <= boxes[i].hi[k]))
-          raise<input_error>("SpatialHash: box ", i, " is empty or not finite");
-  }
-
   static Grid grid(std::array<std::span<const Aabb>, 2> sets) {
     Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
     double extent = 0.0;
     std::size_t n = 0;
     for (const auto& s : sets) {
-      check(s);
+      check_boxes(s, "SpatialHash");
       for (const Aabb& b : s) {
         lo = lo.cwiseMin(b.lo);
         hi = hi.cwiseMax(b.hi);

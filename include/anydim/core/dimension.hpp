@@ -1,5 +1,5 @@
 #pragma once
-// Dimension validity concepts (DESIGN 1.1, 1.6).
+// Dimension validity concepts (docs/design.md §1.1, 1.6).
 //
 // A regular grid exists in D = 2 or 3 dimensions; a simplex of dimension K = 1 (rod edge),
 // 2 (shell triangle) or 3 (tetrahedron) is embedded in R^3. Everything dimension-generic in
@@ -30,10 +30,13 @@ constexpr void static_check_grid_dimension() {
 constexpr int binomial(int n, int k) {
   if (k < 0 || k > n) return 0;
   int r = 1;
-  for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
+  for (int i = 1; i <= k; ++i)
+    r = r * (n - k + i) / i;
   return r;
 }
 
-constexpr int factorial(int n) { return n <= 1 ? 1 : n * factorial(n - 1); }
+constexpr int factorial(int n) {
+  return n <= 1 ? 1 : n * factorial(n - 1);
+}
 
 } // namespace anydim

@@ -1,5 +1,5 @@
 #pragma once
-// Typed error hierarchy (DESIGN 3): every error says what went wrong and where.
+// Typed error hierarchy (docs/design.md §3): every error says what went wrong and where.
 #include <cmath>
 #include <sstream>
 #include <stdexcept>

@@ -1,5 +1,5 @@
 #pragma once
-// Per-stage wall-clock timer (DESIGN 1.9: the per-stage report shows what ran and what was skipped).
+// Per-stage wall-clock timer (docs/design.md §1.9: the per-stage report shows what ran and what was skipped).
 #include <chrono>
 #include <map>
 #include <string>

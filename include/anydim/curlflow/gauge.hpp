@@ -1,5 +1,5 @@
 #pragma once
-// 3D boundary fix and Coulomb gauge (thesis §12.1.2, eq. 12.6-12.7, Fig. 12.3-12.4; DESIGN 1.3).
+// 3D boundary fix and Coulomb gauge (thesis §12.1.2, eq. 12.6-12.7, Fig. 12.3-12.4; docs/design.md §1.3).
 //
 // Any psi with curl psi = u can be changed by a nodal gradient without changing u (eq. 12.5):
 //  1. boundary fix (eq. 12.6): phi_BC on the boundary nodes with psi_tan + grad phi_BC = tau on the
@@ -18,7 +18,7 @@
 //     phi; psi <- psi + grad phi. Then div psi = 0 at interior nodes to the solver tolerance and the
 //     boundary edges keep tau.
 // 2D needs neither: the stream function's null space is a constant. PotentialSolver<2> compiles no
-// gauge code (DESIGN 1.9).
+// gauge code (docs/design.md §1.9).
 #include <anydim/core/timer.hpp>
 #include <anydim/curlflow/sweep.hpp>
 #include <anydim/solver/sparse_direct.hpp>

@@ -1,6 +1,6 @@
 #pragma once
 // CurlFlow<D, N>: the pointwise divergence-free velocity interpolant of thesis §11.1.2, §12.1.3
-// (DESIGN 1.4, 1.5) -- the analytic curl of a B-spline interpolated potential, with exact closed
+// (docs/design.md §1.4, 1.5) -- the analytic curl of a B-spline interpolated potential, with exact closed
 // exterior walls by additive ramping (eq. 11.8, 12.12-12.13, §12.3.1). Models VelocityField and
 // VelocityFieldWithJacobian; 2D (stream function on nodes) and 3D (vector potential on edges) from
 // one code path.
@@ -10,7 +10,7 @@
 // psi: quadratic in both), so every velocity component is degree N - 1 in every axis (continuous
 // for N >= 2). Any N >= 1 works; N = 1 is the kinked linear Curl-Flow of Fig. 10.1.
 //
-// Velocity (the curl as the coboundary of DESIGN 1.1): u_a = face_sign(a) sum_{b in F_a}
+// Velocity (the curl as the coboundary of docs/design.md §1.1): u_a = face_sign(a) sum_{b in F_a}
 // s(b, F_a) d_b psi_{F_a \ b} with F_a the face set normal to a -- u = (d psi/dy, -d psi/dx) in 2D
 // (eq. 9.16), u = curl psi in 3D. The Jacobian J_ac = d u_a / d x_c comes from the stencil
 // Hessians, so trace(J) (the analytic divergence) vanishes to round-off: the mixed partials

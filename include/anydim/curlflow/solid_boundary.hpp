@@ -1,6 +1,6 @@
 #pragma once
 // SolidBoundary<D>: the simplicial solid surface that Curl-Flow's exact solid boundaries ramp to
-// (thesis §11.2.3, §12.3.2; DESIGN 1.5), one code path over D: (D-1)-simplices -- segments of a
+// (thesis §11.2.3, §12.3.2; docs/design.md §1.5), one code path over D: (D-1)-simplices -- segments of a
 // polygon in 2D, triangles of the ORIGINAL solid mesh in 3D (not marching-cubes output, §12.3.2) --
 // with vertex positions, unit normals and connected components, plus SolidProximity<D>, the
 // closest-point queries the ramp needs.
@@ -26,7 +26,7 @@
 // its points closer than the search radius r (a 1-Lipschitz bound from the exact distance at its
 // centre; build() documents the rule), sorted by their bounding-box distance from the centre. A
 // query whose sub-bucket lists nothing is farther than r from every solid and does no closest-point
-// work at all (DESIGN 1.9: particles far from solids skip the query; the lists are a conservative
+// work at all (docs/design.md §1.9: particles far from solids skip the query; the lists are a conservative
 // sampled distance bound, like a narrow-band level set). A listed query scans its list with two
 // lower bounds (the sorted key, the bounding box) and a cheap squared point-simplex distance
 // (Ericson's region walk), and computes the derivative data for the winner only. Optionally
@@ -34,7 +34,7 @@
 // instead; bench/bench_closest_point measures both (5120-triangle icosphere, d0 = h, ramp-zone
 // queries, loaded 2-core machine: 0.6-1.2 us per query for the buckets, 2.7-3.9 us for CGAL -- the
 // buckets are 2.5-4.5x faster, so they are the default). Queries are thread safe.
-// Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
+// Marker for the docs/design.md §1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
 #define ANYDIM_CURLFLOW_SOLID_BOUNDARY_INCLUDED 1
 #include <anydim/core/errors.hpp>
 #include <anydim/core/parallel.hpp>

@@ -1,5 +1,5 @@
 #pragma once
-// Solid-vertex potentials (thesis §12.3.2, eq. 12.10-12.11; DESIGN 1.5), one code path over D: the
+// Solid-vertex potentials (thesis §12.3.2, eq. 12.10-12.11; docs/design.md §1.5), one code path over D: the
 // potential values y at the vertices of a SolidBoundary closest to the ambient (unramped)
 // interpolated potential psi_amb such that the barycentric interpolant of y has zero normal curl on
 // every simplex,
@@ -24,7 +24,7 @@
 // null space of A^T (which does not change y = psi_amb - A^T lambda) and multiplies each constraint
 // residual mode by eps / (sigma^2 + eps) per pass, so two or three passes reach round-off; the report
 // gives the final residual. (SPQR's rank-revealing QR would give the same y; it is not required.)
-// Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
+// Marker for the docs/design.md §1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
 #define ANYDIM_CURLFLOW_SOLID_POTENTIAL_INCLUDED 1
 #include <anydim/core/errors.hpp>
 #include <anydim/curlflow/solid_boundary.hpp>

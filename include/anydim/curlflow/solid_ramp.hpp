@@ -1,6 +1,6 @@
 #pragma once
 // Exact solid boundaries by additive ramping (thesis eq. 11.8, 12.12-12.13, §11.2.3, §12.3.2;
-// DESIGN 1.5), one code path over D, for ANY ambient potential: Curl-Flow's interpolated potential
+// docs/design.md §1.5), one code path over D, for ANY ambient potential: Curl-Flow's interpolated potential
 // (SolidCurlFlow<D, N>, which keeps Curl-Flow's own exact exterior walls) or a procedural Curl-Noise
 // potential (baseline/curl_noise.hpp).
 //
@@ -24,7 +24,7 @@
 // on either side. For d below 1e-14 d0 (a query ON the surface) n is the simplex normal and Hess d = 0.
 //
 // Cost: a query whose bucket lists no simplex, or whose closest point is farther than d0, costs one
-// ambient evaluation (DESIGN 1.9); a query in the ramp zone costs two ambient evaluations (x, cp)
+// ambient evaluation (docs/design.md §1.9); a query in the ramp zone costs two ambient evaluations (x, cp)
 // and the closest-point search. Queries are clamped to the domain box (as CurlFlow does).
 //
 // Near a box wall that a solid touches, the wall and the solid ramps overlap. The plain correction
@@ -56,7 +56,7 @@
 // at 5.3 cells per wavelength; no jump on the other knot planes, and none at all for N = 3 (below
 // 1e-8 max|u| across 2e-9, i.e. continuous). 2D potentials are degree N on both axes: no such
 // jumps. Divergence free on either side.
-// Marker for the DESIGN 1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
+// Marker for the docs/design.md §1.9 compile check (tests/compile/test_curlflow_concepts.cpp).
 #define ANYDIM_CURLFLOW_SOLID_RAMP_INCLUDED 1
 #include <anydim/baseline/curl_noise_concepts.hpp>
 #include <anydim/baseline/curl_noise_ramp.hpp>

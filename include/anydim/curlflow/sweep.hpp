@@ -1,5 +1,5 @@
 #pragma once
-// Potential recovery by parallel sweeping (thesis §11.1.1 Fig. 11.2, §12.1.1 Fig. 12.2; DESIGN 1.2):
+// Potential recovery by parallel sweeping (thesis §11.1.1 Fig. 11.2, §12.1.1 Fig. 12.2; docs/design.md §1.2):
 // from discretely divergence-free MAC face velocities u on a box, a potential psi with
 // discrete_curl(psi) = u on every face -- the 2D stream function on nodes, the 3D vector potential
 // on edges with psi_z = 0 -- from ONE implementation, the discrete Poincare lemma written as a
@@ -76,7 +76,7 @@ void sweep_into(const FaceField<D, T>& u, PotentialField<D, T>& psi) {
   const auto f = cochain_views<D, D - 1, T>(u);
   auto p = cochain_views<D, D - 2, T>(psi);
   // Physical scales: flux cochain = face_sign(a) h^{D-1} u_a, potential cochain = h^{D-2} psi,
-  // so psi += s(s, F) face_sign(a) h u_a along the lines (DESIGN 1.2 signs, checked by dpsi = u).
+  // so psi += s(s, F) face_sign(a) h u_a along the lines (docs/design.md §1.2 signs, checked by dpsi = u).
   std::array<T, 8> c{};
   for (int a = 0; a < D; ++a)
     c[face_set<D>(a)] = T(face_sign(a)) * T(u.lattice().h());

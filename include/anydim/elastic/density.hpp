@@ -1,5 +1,5 @@
 #pragma once
-// Energy densities Psi(F) of the simplex element over K (thesis §4.1-4.2, DESIGN 1.6):
+// Energy densities Psi(F) of the simplex element over K (thesis §4.1-4.2, docs/design.md §1.6):
 //   RodStretch        K = 1: 1/2 k_s eps^2 with eps = |F| - 1 (eq. 4.3, per unit rest length)
 //   StVK<K>           K = 2, 3: mu |G|^2 + lambda/2 tr^2 G (eq. 4.10); with plane-stress constants
 //                     times the thickness it is Gingold's membrane (eq. 4.11)

@@ -1,5 +1,5 @@
 #pragma once
-// The hyperelastic energy density concept of the single simplex element (DESIGN 1.6).
+// The hyperelastic energy density concept of the single simplex element (docs/design.md §1.6).
 #include <anydim/core/dimension.hpp>
 #include <anydim/elastic/projection.hpp>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Forward-mode second-order dual numbers over a small fixed number of variables (DESIGN 1.7).
+// Forward-mode second-order dual numbers over a small fixed number of variables (docs/design.md §1.7).
 //
 // A Dual<N> carries a value, its gradient with respect to N independent variables and the
 // (symmetric) Hessian, stored packed (upper triangle, N(N+1)/2 entries). Stencil energies are

@@ -1,6 +1,6 @@
 #pragma once
 // The energy-term interface every elastic energy (and every connection energy) implements, and the
-// configuration it reads (DESIGN 1.6-1.8).
+// configuration it reads (docs/design.md §1.6-1.8).
 //
 // The degrees of freedom of an elastic model are one flat vector
 //   q = [x_0, y_0, z_0, x_1, ..., z_{n-1} | theta_0, ..., theta_{m-1}],

@@ -1,5 +1,5 @@
 #pragma once
-// Exact gradient and Hessian of an energy of two orthonormal frames (DESIGN 1.7), used by the
+// Exact gradient and Hessian of an energy of two orthonormal frames (docs/design.md §1.7), used by the
 // discrete-elastic-rod joint (two edges' material frames, eq. 4.4-4.6) and by every connection
 // energy (two sides' frames, thesis §5.1-5.2).
 //

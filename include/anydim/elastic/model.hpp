@@ -1,6 +1,6 @@
 #pragma once
 // ElasticModel<Terms...>: the DOF layout, lumped masses, rod frames and a compile-time list of
-// energy terms of one simulated object (DESIGN 1.8, 1.9).
+// energy terms of one simulated object (docs/design.md §1.8, 1.9).
 //
 // The term list is a configuration type: a model without DiscreteElasticRod (or any other term that
 // reads rod frames) keeps no frames and does no frame updates (`has_rods` is false at compile time);

@@ -1,5 +1,5 @@
 #pragma once
-// Projection of small symmetric element Hessians to positive semi-definite (DESIGN 1.8).
+// Projection of small symmetric element Hessians to positive semi-definite (docs/design.md §1.8).
 //
 // Newton on the incremental potential needs a descent direction; per-element projection makes the
 // assembled Hessian PSD whatever the configuration (Teran et al. 2005). `clamp` sets negative

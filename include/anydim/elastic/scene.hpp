@@ -87,7 +87,7 @@ struct ElasticScene {
 /// Marks a part of ModelParts as absent.
 struct none {};
 
-/// Compile-time choice of the parts of a model and their densities (DESIGN 1.9).
+/// Compile-time choice of the parts of a model and their densities (docs/design.md §1.9).
 template <class RodDensity = RodStretch, class ShellDensity = StVK<2>, class SolidDensity = StVK<3>>
 struct ModelParts {
   using rod_density = RodDensity;

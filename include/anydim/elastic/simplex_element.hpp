@@ -1,5 +1,5 @@
 #pragma once
-// ONE simplex element over its dimension K (DESIGN 1.6; thesis eq. 4.7-4.9): a K-simplex embedded
+// ONE simplex element over its dimension K (docs/design.md §1.6; thesis eq. 4.7-4.9): a K-simplex embedded
 // in R^3 with rest edge matrix Dr (3 x K) reduced to a K x K local rest frame R (Dr = Q R, Q with
 // orthonormal columns, R upper triangular with positive diagonal), deformation gradient
 // F = Dc R^-1 (3 x K), and energy vol_K * Psi(F). Because F is linear in the vertex positions,

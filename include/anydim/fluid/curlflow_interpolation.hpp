@@ -9,7 +9,7 @@
 // spread over whole faces) with the approximate gauge of §12.2.2; the exact solid boundary ramp of
 // §11.2.3 / §12.3 (eq. 12.10-12.12) is not applied by CurlFlowInterpolation -- exterior walls are
 // ramped exactly. SolidCurlFlowInterpolation<D, N> (fluid/solid_curlflow_interpolation.hpp) adds the
-// exact solid boundaries; this header stays free of solid-boundary code (DESIGN 1.9).
+// exact solid boundaries; this header stays free of solid-boundary code (docs/design.md §1.9).
 #include <anydim/curlflow/gauge.hpp>
 #include <anydim/curlflow/interpolant.hpp>
 #include <anydim/fluid/smoke_solver.hpp>

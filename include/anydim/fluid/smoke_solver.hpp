@@ -17,7 +17,7 @@
 // skipped (no sources, no forces, no solid, no particles, ...). Solver iterations are attributed to
 // "projection".
 //
-// Solids are static, from a node-based level set (DESIGN 1.9: without a solid no level set, cut-cell
+// Solids are static, from a node-based level set (docs/design.md §1.9: without a solid no level set, cut-cell
 // geometry beyond the trivial one, extrapolation or collision work is done).
 #include <anydim/baseline/mac_multilinear.hpp>
 #include <anydim/core/timer.hpp>

@@ -1,5 +1,5 @@
 #pragma once
-// The per-stage report of the smoke solver (DESIGN 1.9; thesis Tables 13.1-13.2: pressure
+// The per-stage report of the smoke solver (docs/design.md §1.9; thesis Tables 13.1-13.2: pressure
 // projection, grid psi construction, particle advection, total): a StageTimer written as JSON --
 // seconds, calls, skipped count, solver iterations and seconds per step for every stage, plus named
 // counters (collisions, particles, ...). No JSON library needed.

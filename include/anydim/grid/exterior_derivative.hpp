@@ -1,6 +1,6 @@
 #pragma once
 // The discrete exterior derivative (coboundary) d : C^K -> C^{K+1} on the cubical complex of a
-// Lattice<D>, written once over D and K (DESIGN 1.1; eq. 10.1, 11.2, 12.3).
+// Lattice<D>, written once over D and K (docs/design.md §1.1; eq. 10.1, 11.2, 12.3).
 //
 //   (d w)_T(i) = sum_{a in T} s(a, T) [ w_{T\a}(i + e_a) - w_{T\a}(i) ],  s(a,T) = (-1)^{#{b in T, b < a}}
 //

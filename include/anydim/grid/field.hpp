@@ -1,7 +1,7 @@
 #pragma once
 // Field<D, T>: one scalar component of a cochain — values on every k-cell of one orientation set S,
 // contiguous, axis 0 fastest, with `ghost` extra layers on every side for extrapolated samples
-// (B-spline stencils read them; DESIGN 1.4). Valid indices are [-ghost, extent + ghost).
+// (B-spline stencils read them; docs/design.md §1.4). Valid indices are [-ghost, extent + ghost).
 #include <anydim/core/errors.hpp>
 #include <anydim/grid/lattice.hpp>
 
@@ -32,7 +32,8 @@ public:
     }
     data_.assign(static_cast<std::size_t>(s), init);
     base_ = 0;
-    for (int a = 0; a < D; ++a) base_ += ghost * stride_[a];
+    for (int a = 0; a < D; ++a)
+      base_ += ghost * stride_[a];
   }
 
   [[nodiscard]] const Lattice<D>& lattice() const { return lat_; }
@@ -44,7 +45,8 @@ public:
   /// Number of interior (non-ghost) samples.
   [[nodiscard]] std::int64_t count() const {
     std::int64_t c = 1;
-    for (int a = 0; a < D; ++a) c *= extent_[a];
+    for (int a = 0; a < D; ++a)
+      c *= extent_[a];
     return c;
   }
   [[nodiscard]] bool in_range(const Index& i) const {
@@ -61,7 +63,8 @@ public:
   [[nodiscard]] std::int64_t offset(const Index& i) const {
     assert(in_range(i));
     std::int64_t o = base_;
-    for (int a = 0; a < D; ++a) o += i[a] * stride_[a];
+    for (int a = 0; a < D; ++a)
+      o += i[a] * stride_[a];
     return o;
   }
   T& operator()(const Index& i) { return data_[static_cast<std::size_t>(offset(i))]; }

@@ -1,7 +1,7 @@
 #pragma once
 // Form<D, K, T>: a k-cochain on a Lattice<D> — one Field per orientation set of size K, in the
 // order of orientation_sets<D, K>(). Face velocities are Form<D, D-1>, potentials Form<D, D-2>
-// (2D: the nodal stream function, 3D: psi on edges), pressures Form<D, D> (DESIGN 1.1).
+// (2D: the nodal stream function, 3D: psi on edges), pressures Form<D, D> (docs/design.md §1.1).
 #include <anydim/grid/field.hpp>
 
 #include <array>
@@ -9,8 +9,7 @@
 namespace anydim {
 
 template <int D, int K, class T = double>
-  requires GridDimension<D> && (K >= 0 && K <= D)
-class Form {
+requires GridDimension<D> &&(K >= 0 && K <= D) class Form {
 public:
   static constexpr int dimension = D;
   static constexpr int degree = K;
@@ -20,7 +19,8 @@ public:
 
   Form() = default;
   explicit Form(const Lattice<D>& lat, int ghost = 0, T init = T(0)) : lat_(lat) {
-    for (int c = 0; c < components; ++c) f_[c] = field_type(lat, sets[c], ghost, init);
+    for (int c = 0; c < components; ++c)
+      f_[c] = field_type(lat, sets[c], ghost, init);
   }
   [[nodiscard]] const Lattice<D>& lattice() const { return lat_; }
   field_type& operator[](int c) { return f_[c]; }
@@ -29,11 +29,13 @@ public:
   field_type& by_set(OrientationSet S) { return f_[component_index<D>(S)]; }
   const field_type& by_set(OrientationSet S) const { return f_[component_index<D>(S)]; }
   void fill(T v) {
-    for (auto& f : f_) f.fill(v);
+    for (auto& f : f_)
+      f.fill(v);
   }
   [[nodiscard]] T max_abs() const {
     T m = T(0);
-    for (auto& f : f_) m = std::max(m, f.max_abs());
+    for (auto& f : f_)
+      m = std::max(m, f.max_abs());
     return m;
   }
 

@@ -1,5 +1,5 @@
 #pragma once
-// Lattice<D>: a regular grid of n_0 x ... x n_{D-1} cells of width h with an origin (DESIGN 1.1).
+// Lattice<D>: a regular grid of n_0 x ... x n_{D-1} cells of width h with an origin (docs/design.md §1.1).
 #include <anydim/core/dimension.hpp>
 #include <anydim/core/errors.hpp>
 #include <anydim/core/vec.hpp>
@@ -11,7 +11,7 @@
 namespace anydim {
 
 template <int D>
-  requires GridDimension<D>
+requires GridDimension<D>
 class Lattice {
 public:
   static constexpr int dimension = D;
@@ -24,8 +24,10 @@ public:
       : n_(cells), h_(h), origin_(origin) {
     for (int a = 0; a < D; ++a)
       if (n_[a] <= 0) raise<input_error>("Lattice: axis ", a, " has ", n_[a], " cells (need >= 1)");
-    if (!(h > 0.0) || !std::isfinite(h)) raise<input_error>("Lattice: cell width h = ", h, " is not positive");
-    for (int a = 0; a < D; ++a) require_finite(origin[a], "Lattice origin");
+    if (!(h > 0.0) || !std::isfinite(h))
+      raise<input_error>("Lattice: cell width h = ", h, " is not positive");
+    for (int a = 0; a < D; ++a)
+      require_finite(origin[a], "Lattice origin");
   }
 
   [[nodiscard]] const Index& cells() const { return n_; }
@@ -34,7 +36,8 @@ public:
   [[nodiscard]] const Point& origin() const { return origin_; }
   [[nodiscard]] Point upper() const {
     Point p = origin_;
-    for (int a = 0; a < D; ++a) p[a] += n_[a] * h_;
+    for (int a = 0; a < D; ++a)
+      p[a] += n_[a] * h_;
     return p;
   }
 
@@ -42,18 +45,21 @@ public:
   [[nodiscard]] int extent(OrientationSet S, int a) const { return n_[a] + (contains(S, a) ? 0 : 1); }
   [[nodiscard]] Index extents(OrientationSet S) const {
     Index e{};
-    for (int a = 0; a < D; ++a) e[a] = extent(S, a);
+    for (int a = 0; a < D; ++a)
+      e[a] = extent(S, a);
     return e;
   }
   [[nodiscard]] std::int64_t count(OrientationSet S) const {
     std::int64_t c = 1;
-    for (int a = 0; a < D; ++a) c *= extent(S, a);
+    for (int a = 0; a < D; ++a)
+      c *= extent(S, a);
     return c;
   }
   /// Centre of the k-cell (S, i): origin + (i + 1/2 * 1_S) * h.
   [[nodiscard]] Point center(OrientationSet S, const Index& i) const {
     Point p;
-    for (int a = 0; a < D; ++a) p[a] = origin_[a] + (i[a] + (contains(S, a) ? 0.5 : 0.0)) * h_;
+    for (int a = 0; a < D; ++a)
+      p[a] = origin_[a] + (i[a] + (contains(S, a) ? 0.5 : 0.0)) * h_;
     return p;
   }
   /// True when the k-cell lies in the boundary of the box (some axis it does not span sits at 0 or n).
@@ -65,7 +71,8 @@ public:
   /// Linear offset, axis 0 fastest.
   [[nodiscard]] std::int64_t offset(OrientationSet S, const Index& i) const {
     std::int64_t o = 0;
-    for (int a = D - 1; a >= 0; --a) o = o * extent(S, a) + i[a];
+    for (int a = D - 1; a >= 0; --a)
+      o = o * extent(S, a) + i[a];
     return o;
   }
   [[nodiscard]] Index index(OrientationSet S, std::int64_t o) const {

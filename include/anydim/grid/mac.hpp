@@ -1,7 +1,8 @@
 #pragma once
-// Physical MAC-grid quantities on top of cochains (DESIGN 1.1):
+// Physical MAC-grid quantities on top of cochains (docs/design.md §1.1):
 //  * FaceField<D>   velocity u_a on faces normal to a  (Form<D, D-1>, component by_set(face_set(a)))
-//  * PotentialField<D>  2D stream function on nodes (Form<2,0>), 3D vector potential psi_a on edges (Form<3,1>)
+//  * PotentialField<D>  2D stream function on nodes (Form<2,0>), 3D vector potential psi_a on edges
+//  (Form<3,1>)
 //  * CellField<D>   cell-centred scalars (pressure, divergence)
 // divergence (eq. 9.7-9.8, 10.1) and discrete curl (eq. 11.3, 12.3) are the coboundary with the
 // face-sign / h-power scales, one code path over D.
@@ -41,7 +42,8 @@ template <int D, class T>
 CellField<D, T> divergence(const FaceField<D, T>& u) {
   CellField<D, T> out(u.lattice());
   std::array<T, FaceField<D, T>::components> in{};
-  for (int a = 0; a < D; ++a) in[component_index<D>(face_set<D>(a))] = T(face_sign(a));
+  for (int a = 0; a < D; ++a)
+    in[component_index<D>(face_set<D>(a))] = T(face_sign(a));
   coboundary(u, out, in, std::array<T, 1>{T(1) / T(u.lattice().h())});
   return out;
 }
@@ -56,7 +58,8 @@ FaceField<D, T> discrete_curl(const PotentialField<D, T>& psi, int ghost = 0) {
   std::array<T, PotentialField<D, T>::components> in{};
   in.fill(T(std::pow(h, D - 2))); // physical psi -> cochain (edge integrals in 3D)
   std::array<T, FaceField<D, T>::components> os{};
-  for (int a = 0; a < D; ++a) os[component_index<D>(face_set<D>(a))] = T(face_sign(a)) / T(std::pow(h, D - 1));
+  for (int a = 0; a < D; ++a)
+    os[component_index<D>(face_set<D>(a))] = T(face_sign(a)) / T(std::pow(h, D - 1));
   coboundary(psi, out, in, os);
   return out;
 }

@@ -1,6 +1,6 @@
 #pragma once
 // Implicit Euler in the dx form of eq. 4.2, solved by Newton on the incremental potential
-// (DESIGN 1.8; thesis ch. 4 intro and §5.3).
+// (docs/design.md §1.8; thesis ch. 4 intro and §5.3).
 //
 // With x = x_n + dx, one step minimises
 //   Phi(dx) = 1/(2h^2) (dx - h v_n)^T M (dx - h v_n)           inertia

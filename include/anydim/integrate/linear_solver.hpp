@@ -1,5 +1,5 @@
 #pragma once
-// The linear solver inside Newton (DESIGN 1.8): CHOLMOD supernodal LLT by default (when anydim is
+// The linear solver inside Newton (docs/design.md §1.8): CHOLMOD supernodal LLT by default (when anydim is
 // built with SuiteSparse, ANYDIM_HAS_SUITESPARSE), Eigen's SimplicialLDLT otherwise or on request,
 // or Jacobi-preconditioned conjugate gradients (the thesis's choice, §5.3) for comparison.
 // The symbolic analysis is done once per sparsity pattern and reused by every factorisation; for

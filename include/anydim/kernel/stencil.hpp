@@ -1,5 +1,5 @@
 #pragma once
-// Tensor-product B-spline stencil with a (compile-time) degree per axis (DESIGN 1.4).
+// Tensor-product B-spline stencil with a (compile-time) degree per axis (docs/design.md §1.4).
 //
 // Samples of a Field with orientation set S sit at origin + (i + 1/2 * 1_S) h, so the sample
 // coordinate of a point x along axis a is xi_a = (x_a - o_a)/h - 1/2 [a in S]. The stencil

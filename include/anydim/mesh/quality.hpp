@@ -5,7 +5,7 @@
 //         = K! vol_K / (l_rms^K sqrt((K+1) / 2^K)),   vol_K = sqrt(det(E^T E)) / K!,
 // which is 1 for the regular simplex (equilateral triangle, regular tet), tends to 0 as the simplex
 // degenerates, and is scale invariant. For K = 3 it is signed by det(E): negative = inverted tet
-// (the orientation every solid element needs, F = Dc Dr^-1 with det Dr > 0, DESIGN 1.6).
+// (the orientation every solid element needs, F = Dc Dr^-1 with det Dr > 0, docs/design.md §1.6).
 // For K = 1 it is 1 for any edge of non-zero length (an edge only degenerates by zero length).
 #include <anydim/mesh/simplicial_complex.hpp>
 

@@ -1,5 +1,6 @@
 #pragma once
-// Mixed-dimensional simplicial complex: the one mesh every model lives on (thesis ch. 4-6, DESIGN 1.6-1.7).
+// Mixed-dimensional simplicial complex: the one mesh every model lives on (thesis ch. 4-6, docs/design.md
+// §1.6-1.7).
 //
 // "Each example is constructed by first designing a single non-manifold geometric mesh, and then
 // tagging simplices and simplex-pairs with model types and connection types" (thesis ch. 6). This

@@ -1,5 +1,5 @@
 #pragma once
-// Mesh validation with typed errors that say what and where (DESIGN 3).
+// Mesh validation with typed errors that say what and where (docs/design.md §3).
 //
 //   auto problems = check_mesh(c, opts);  // every problem found, in the order below
 //   validate_mesh(c, opts);               // throws the typed error (mesh_defect<D>) for the first

@@ -1,5 +1,5 @@
 #pragma once
-// Stencil layout and exact derivatives of an energy of two sides' frames (DESIGN 1.7).
+// Stencil layout and exact derivatives of an energy of two sides' frames (docs/design.md §1.7).
 //
 // A connection stencil touches the shared vertices (1 or 2), each side's other vertex slots and each
 // side's rod angles, in this local order:

@@ -1,5 +1,5 @@
 #pragma once
-// The discrete Poincare lemma on a box as a recursion on dimension (DESIGN 1.2, thesis §11.1.1,
+// The discrete Poincare lemma on a box as a recursion on dimension (docs/design.md §1.2, thesis §11.1.1,
 // §12.1.1, Fig. 11.2, 12.2): given a closed K-cochain f on a DV-dimensional index box, find a
 // (K-1)-cochain p with d p = c .* f (c a per-component scale). Users never name this; they call
 // sweep_potential() (curlflow/sweep.hpp) or the boundary fix of the gauge (curlflow/gauge.hpp).
