@@ -1,5 +1,10 @@
 // Compile-cost consumer TU: one rod + shell scene (a rod standing on a plate, joined by the automatic
 // point connection) and 10 implicit Euler steps -- what a user's solver TU with one scene pays.
+// Header-only, the model holds the one connection kind this mesh has (a rod vertex inside a shell:
+// PointKind<ShellInteriorSide, RodVertexSide>, "skip what a scene doesn't need"); a mesh with another
+// kind would be an input_error naming it. With anydim::precompiled the standard model (every rod and
+// shell kind) comes compiled from the library. rod_shell_all_kinds.cpp is this TU header-only with
+// the default kinds (all 11 a rod + shell mesh can produce).
 #include <anydim/connect.hpp>
 #include <anydim/integrate.hpp>
 #include <anydim/mesh.hpp>
@@ -9,6 +14,14 @@
 #endif
 
 #include <cstdio>
+
+#if defined(ANYDIM_PRECOMPILED) || defined(ANYDIM_CC_ALL_KINDS)
+using SceneKinds =
+    anydim::connection_kinds_for<anydim::ModelParts<anydim::RodStretch, anydim::StVK<2>, anydim::none>>;
+#else
+using SceneKinds =
+    anydim::ConnectionKinds<anydim::PointKind<anydim::ShellInteriorSide, anydim::RodVertexSide>>;
+#endif
 
 int main() {
   using namespace anydim;
@@ -21,7 +34,7 @@ int main() {
   transform_vertices(mesh, [](const Vec3& x) { return Vec3(x - Vec3(0.15, 0.15, 0)); });
   merge_into(mesh, make_polyline_rod({Vec3(0, 0, 0), Vec3(0, 0, 0.1), Vec3(0, 0, 0.2)}, false, {m, true}),
              1e-9);
-  auto cm = build_connected_model<ModelParts<RodStretch, StVK<2>, none>>(mesh);
+  auto cm = build_connected_model<ModelParts<RodStretch, StVK<2>, none>, IncrementalI, SceneKinds>(mesh);
   IntegratorOptions o;
   o.dt = 0.01;
   ImplicitEuler sim(cm.model, o);
@@ -30,7 +43,7 @@ int main() {
   int newton = 0;
   for (int s = 0; s < 10; ++s)
     newton += sim.step().newton.iterations;
-  std::printf("rod_shell_scene: %d Newton iterations, tip z %.6f\n", newton,
-              sim.dofs()[3 * (mesh.vertex_count() - 1) + 2]);
+  std::printf("rod_shell_scene: %zu connection stencils, %d Newton iterations, tip z %.6f\n",
+              cm.connection_stencils(), newton, sim.dofs()[3 * (mesh.vertex_count() - 1) + 2]);
   return newton > 0 ? 0 : 1;
 }

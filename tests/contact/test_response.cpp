@@ -903,8 +903,10 @@ TEST_CASE(
   opt.max_newton_iterations = 300;
   opt.exact_hessian_retry = 1;
   // the legs winding round each other is a sequence of small snaps: halve the steps Newton cannot
-  // finish (without halving the step at t = 0.93 s fails its line search)
+  // finish (without halving the step at t = 0.93 s fails its line search; with 6 halvings, a
+  // round-off change of the DER Hessian's summation order made the step at t = 1.315 s fail)
   opt.adaptive_step_halving = true;
+  opt.max_halvings = 10;
   ImplicitEuler<RodModel> sim(model, opt);
   const int nv = model.layout().vertices;
   auto ramp = [](double t, double t0, double t1) { return std::clamp((t - t0) / (t1 - t0), 0.0, 1.0); };

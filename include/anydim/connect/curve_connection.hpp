@@ -31,6 +31,26 @@ struct CurveSettings {
   std::optional<double> rest_angle; // delta_bar (default: the rest configuration's angle)
 };
 
+namespace detail {
+/// The curve connection's energy per edge (eq. 5.8-5.9) as a function of the two frames and the
+/// stencil's numbers alone: one type per angle policy, so its Dual<6> derivative code
+/// (frame_energy_jet) is compiled once for every curve kind of a TU.
+template <AnglePolicy Policy>
+struct CurveFrameEnergy {
+  double stiffness, rest_length, rest_angle, previous;
+  template <class T>
+  T tracked(const Frame<T>& m, const Frame<T>& n) const {
+    return Policy::template angle<T>([&](double r) { return curve_angle<T>(m, n, r); }, previous);
+  }
+  template <class T>
+  T operator()(const Frame<T>& m, const Frame<T>& n) const {
+    if (stiffness == 0.0) return T(0.0);
+    const T d = tracked<T>(m, n) - T(rest_angle);
+    return T(0.5 * stiffness * rest_length) * d * d; // eq. 5.8
+  }
+};
+} // namespace detail
+
 template <CurveSide A, CurveSide B, AnglePolicy Policy = IncrementalI>
 class CurveConnection {
   using Layout = detail::TwoSided<A, B>;
@@ -116,17 +136,12 @@ public:
   }
 
 private:
-  static auto energy_of(const Stencil& st) {
-    return [&st](const auto& m, const auto& n) {
-      using T = typename std::decay_t<decltype(m[0])>::Scalar;
-      if (st.stiffness == 0.0) return T(0.0);
-      const T d = tracked<T>(st, m, n) - T(st.rest_angle);
-      return T(0.5 * st.stiffness * st.rest_length) * d * d; // eq. 5.8
-    };
+  static detail::CurveFrameEnergy<Policy> energy_of(const Stencil& st) {
+    return {st.stiffness, st.rest_length, st.rest_angle, st.previous};
   }
   template <class T>
   static T tracked(const Stencil& st, const Frame<T>& m, const Frame<T>& n) {
-    return Policy::template angle<T>([&](double r) { return curve_angle<T>(m, n, r); }, st.previous);
+    return energy_of(st).template tracked<T>(m, n);
   }
   bool admissible(const Stencil& st, const Configuration& c) const {
     const auto ia = detail::gather(st.a, c);

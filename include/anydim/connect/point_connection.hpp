@@ -45,6 +45,37 @@ struct PointSettings {
   std::optional<Vec3> rest_axis;    // d_bar: n3 in m's frame at rest (default: the rest configuration's)
 };
 
+namespace detail {
+/// The point connection's energy E_t + E_b (eq. 5.2-5.5) as a function of the two oriented frames
+/// and the stencil's numbers alone. Its type depends on the angle policy, not on the sides, so its
+/// Dual<6> derivative code (frame_energy_jet) is compiled once for every point kind of a TU.
+template <AnglePolicy Policy>
+struct PointFrameEnergy {
+  double twist_stiffness, bending_stiffness, rest_twist, previous;
+  Vec3 rest_axis;
+  template <class T>
+  T tracked_twist(const Frame<T>& m, const Frame<T>& n) const {
+    return Policy::template angle<T>([&](double r) { return transported_twist<T>(m, n, r); }, previous);
+  }
+  template <class T>
+  T twist(const Frame<T>& m, const Frame<T>& n) const {
+    if (twist_stiffness == 0.0) return T(0.0);
+    const T dt = tracked_twist<T>(m, n) - T(rest_twist);
+    return T(0.5 * twist_stiffness) * dt * dt; // eq. 5.2
+  }
+  template <class T>
+  T bending(const Frame<T>& m, const Frame<T>& n) const {
+    if (bending_stiffness == 0.0) return T(0.0);
+    const Vec3T<T> dd = axis_in_frame<T>(m, n[2]) - rest_axis.template cast<T>();      // eq. 5.4
+    return T(0.5 * bending_stiffness) * angle_squared_from_chord<T>(dd.squaredNorm()); // eq. 5.5
+  }
+  template <class T>
+  T operator()(const Frame<T>& m, const Frame<T>& n) const {
+    return twist<T>(m, n) + bending<T>(m, n);
+  }
+};
+} // namespace detail
+
 template <PointSide A, PointSide B, AnglePolicy Policy = IncrementalI>
 class PointConnection {
   using Layout = detail::TwoSided<A, B>;
@@ -161,27 +192,20 @@ public:
   }
 
 private:
-  static auto energy_of(const Stencil& st) {
-    return [&st](const auto& m, const auto& n) {
-      using T = typename std::decay_t<decltype(m[0])>::Scalar;
-      return twist_energy<T>(st, m, n) + bending_energy<T>(st, m, n);
-    };
+  static detail::PointFrameEnergy<Policy> energy_of(const Stencil& st) {
+    return {st.twist_stiffness, st.bending_stiffness, st.rest_twist, st.previous, st.rest_axis};
   }
   template <class T>
   static T tracked_twist(const Stencil& st, const Frame<T>& m, const Frame<T>& n) {
-    return Policy::template angle<T>([&](double r) { return transported_twist<T>(m, n, r); }, st.previous);
+    return energy_of(st).template tracked_twist<T>(m, n);
   }
   template <class T>
   static T twist_energy(const Stencil& st, const Frame<T>& m, const Frame<T>& n) {
-    if (st.twist_stiffness == 0.0) return T(0.0);
-    const T dt = tracked_twist<T>(st, m, n) - T(st.rest_twist);
-    return T(0.5 * st.twist_stiffness) * dt * dt; // eq. 5.2
+    return energy_of(st).template twist<T>(m, n);
   }
   template <class T>
   static T bending_energy(const Stencil& st, const Frame<T>& m, const Frame<T>& n) {
-    if (st.bending_stiffness == 0.0) return T(0.0);
-    const Vec3T<T> dd = axis_in_frame<T>(m, n[2]) - st.rest_axis.template cast<T>();      // eq. 5.4
-    return T(0.5 * st.bending_stiffness) * angle_squared_from_chord<T>(dd.squaredNorm()); // eq. 5.5
+    return energy_of(st).template bending<T>(m, n);
   }
   bool admissible(const Stencil& st, const Configuration& c) const {
     const auto ia = detail::gather(st.a, c);

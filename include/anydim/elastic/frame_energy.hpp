@@ -146,6 +146,35 @@ Eigen::Matrix<double, 6, N> pair_rotation_jacobian(const DirectorFrame<Dual<PA>>
   return J;
 }
 
+namespace detail {
+/// E and its first and second derivatives over the 6 rotation-vector perturbations of the frames
+/// ma, mb (a Dual<6> at phi = 0). One instantiation per energy type: a connection family's energy
+/// does not depend on its sides (PointFrameEnergy, CurveFrameEnergy), so its kinds share it.
+template <class Energy>
+Dual<6> frame_energy_jet(const Energy& energy, const DirectorFrame<double>& ma,
+                         const DirectorFrame<double>& mb) {
+  return energy(perturbed_frame<6>(ma, 0), perturbed_frame<6>(mb, 3));
+}
+
+/// The chain rule of the header comment for a 6 x n Jacobian J (column-major, the two frames'
+/// rotation-vector Jacobians over the stencil), the 6-gradient g and (when H is not null) the
+/// symmetric 6 x 6 Hessian H (column-major) of E over the perturbations:
+///   grad = J^T g (n entries),   hess = J^T H J (n x n, column-major, symmetric by construction).
+/// Written once for every stencil size with a run-time n (Eigen's dynamic-size product, which a TU
+/// already has): the fixed-size products it replaces were compiled once per connection kind, 15-20 %
+/// of a scene TU's compile time and memory (bench/compile_cost); bench_connect times are unchanged.
+inline void frame_pair_chain_rule(int n, const double* J, const double* g, const double* H, double* grad,
+                                  double* hess) {
+  using Jac = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+  const Eigen::Map<const Jac> Jm(J, 6, n);
+  Eigen::Map<Eigen::VectorXd>(grad, n).noalias() =
+      Jm.transpose() * Eigen::Map<const Eigen::Matrix<double, 6, 1>>(g);
+  if (H == nullptr) return;
+  const Jac HJ = Eigen::Map<const Eigen::Matrix<double, 6, 6>>(H) * Jm;
+  Eigen::Map<Eigen::MatrixXd>(hess, n, n).noalias() = Jm.transpose() * HJ;
+}
+} // namespace detail
+
 /// Value, gradient and (optionally) Hessian of energy(F_A, F_B) over an N-DOF stencil, given the
 /// two frames as Dual<PA> / Dual<PB> functions of their sides' local DOFs and the stencil index of
 /// each local DOF (ia, ib: index arrays or linear maps, see scatter_columns; the sides may share
@@ -157,14 +186,16 @@ void frame_pair_derivatives(const DirectorFrame<Dual<PA>>& fa, const DirectorFra
                             Eigen::Matrix<double, N, 1>& grad, Eigen::Matrix<double, N, N>& hess) {
   using D6 = Dual<6>;
   const DirectorFrame<double> ma = detail::frame_values(fa), mb = detail::frame_values(fb);
-  const D6 E = energy(detail::perturbed_frame<6>(ma, 0), detail::perturbed_frame<6>(mb, 3));
+  const D6 E = detail::frame_energy_jet(energy, ma, mb);
   value = E.value();
   const Eigen::Matrix<double, 6, 1> g = E.gradient();
   const Eigen::Matrix<double, 6, N> J = pair_rotation_jacobian<N, PA, PB>(fa, fb, ia, ib);
-  grad.noalias() = J.transpose() * g;
-  if (!hessian) return;
-  const Eigen::Matrix<double, 6, N> HJ = E.hessian() * J;
-  hess.noalias() = J.transpose() * HJ;
+  if (!hessian) {
+    detail::frame_pair_chain_rule(N, J.data(), g.data(), nullptr, grad.data(), nullptr);
+    return;
+  }
+  const Eigen::Matrix<double, 6, 6> H = E.hessian();
+  detail::frame_pair_chain_rule(N, J.data(), g.data(), H.data(), grad.data(), hess.data());
   scatter_packed<PA, N>(detail::curvature_term<PA>(fa, ma, g.template head<3>()), ia, hess);
   scatter_packed<PB, N>(detail::curvature_term<PB>(fb, mb, g.template tail<3>()), ib, hess);
 }

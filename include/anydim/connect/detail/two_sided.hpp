@@ -45,6 +45,24 @@ SideInputs<S> gather(const S& s, const Configuration& c) {
   return in;
 }
 
+/// The side's frame as a Dual<P> function of its local DOFs (vertex coordinates, then angles),
+/// oriented by `sign` (oriented()). A free function: one instantiation per side type, shared by every
+/// connection kind that has this side.
+template <Side S>
+DirectorFrame<Dual<side_dofs<S>>> side_dual_frame(const S& s, const SideInputs<S>& in,
+                                                  const RodFrames* frames, int sign) {
+  using D = Dual<side_dofs<S>>;
+  std::array<Vec3T<D>, S::vertex_slots> x;
+  std::array<D, S::angle_slots> th;
+  for (int k = 0; k < S::vertex_slots; ++k)
+    for (int j = 0; j < 3; ++j)
+      x[static_cast<std::size_t>(k)][j] = D::variable(in.x[static_cast<std::size_t>(k)][j], 3 * k + j);
+  for (int k = 0; k < S::angle_slots; ++k)
+    th[static_cast<std::size_t>(k)] =
+        D::variable(in.theta[static_cast<std::size_t>(k)], 3 * S::vertex_slots + k);
+  return oriented<D>(s.template frame<D>(x, th, frames), sign);
+}
+
 /// Layout of the stencil of two sides sharing S::shared_vertices vertices.
 template <Side A, Side B>
 struct TwoSided {
@@ -109,21 +127,11 @@ struct TwoSided {
       acheck(b.angle(k), B::kind);
   }
 
-  /// The side's frame as a Dual<P> function of its local DOFs (vertex coordinates, then angles),
-  /// oriented by s (oriented()).
+  /// The side's frame as a Dual<P> function of its local DOFs (side_dual_frame).
   template <Side S>
   static DirectorFrame<Dual<side_dofs<S>>> dual_frame(const S& s, const SideInputs<S>& in,
                                                       const RodFrames* frames, int sign) {
-    using D = Dual<side_dofs<S>>;
-    std::array<Vec3T<D>, S::vertex_slots> x;
-    std::array<D, S::angle_slots> th;
-    for (int k = 0; k < S::vertex_slots; ++k)
-      for (int j = 0; j < 3; ++j)
-        x[static_cast<std::size_t>(k)][j] = D::variable(in.x[static_cast<std::size_t>(k)][j], 3 * k + j);
-    for (int k = 0; k < S::angle_slots; ++k)
-      th[static_cast<std::size_t>(k)] =
-          D::variable(in.theta[static_cast<std::size_t>(k)], 3 * S::vertex_slots + k);
-    return oriented<D>(s.template frame<D>(x, th, frames), sign);
+    return side_dual_frame(s, in, frames, sign);
   }
   template <int P, int (*Map)(int)>
   static constexpr std::array<int, P> local_map() {
