@@ -117,9 +117,11 @@ SimplicialComplex mesh_implicit(const F& f, const Vec3& center, double bounding_
 }
 
 /// Tets filling the inside of a closed, consistently oriented triangle surface (its triangles; edges
-/// and tets of `surface` are ignored).
-inline SimplicialComplex mesh_surface_interior(const SimplicialComplex& surface, const Mesh3Sizing& s,
-                                               const GenerateOptions& o = {}) {
+/// and tets of `surface` are ignored). A template only so that a TU including this header compiles
+/// CGAL's polyhedral Mesh_3 when it calls it (docs/compile_cost.md: eager instantiation).
+template <class = void>
+SimplicialComplex mesh_surface_interior(const SimplicialComplex& surface, const Mesh3Sizing& s,
+                                        const GenerateOptions& o = {}) {
   using K = detail::CgalKernel;
   using Mesh = CGAL::Surface_mesh<K::Point_3>;
   const auto open = boundary_faces<2>(surface, SimplexFilter::all);

@@ -187,7 +187,8 @@ struct TwoSided {
     const D E = energy(fa, fb);
     out.value = E.value();
     const Eigen::Matrix<double, 18, 1> g = E.gradient();
-    Eigen::Matrix<double, 18, dofs> J = Eigen::Matrix<double, 18, dofs>::Zero();
+    // run-time-size J: one product instantiation for every kind (a test path; its speed is moot)
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(18, dofs);
     for (int r = 0; r < 9; ++r) {
       const auto& va = da[static_cast<std::size_t>(r / 3)][r % 3];
       const auto& vb = db[static_cast<std::size_t>(r / 3)][r % 3];
@@ -197,7 +198,8 @@ struct TwoSided {
         J(9 + r, local_b(p)) = vb.d(p);
     }
     out.gradient = J.transpose() * g;
-    out.hessian = J.transpose() * E.hessian() * J;
+    const Eigen::MatrixXd HJ = E.hessian() * J;
+    out.hessian = J.transpose() * HJ;
     for (int r = 0; r < 9; ++r) {
       const auto& va = da[static_cast<std::size_t>(r / 3)][r % 3];
       const auto& vb = db[static_cast<std::size_t>(r / 3)][r % 3];
