@@ -142,6 +142,9 @@ file(GLOB _anydim_umbrellas CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/includ
 set(_anydim_pch_headers)
 foreach(_h ${_anydim_umbrellas})
   get_filename_component(_hn ${_h} NAME)
+  if(_hn STREQUAL "scene.hpp")
+    continue() # nlohmann/json.hpp: only the TUs that read scene files parse it
+  endif()
   list(APPEND _anydim_pch_headers <anydim/${_hn}>)
 endforeach()
 function(anydim_pch_host name)
