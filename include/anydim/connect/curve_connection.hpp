@@ -34,7 +34,7 @@ struct CurveSettings {
 namespace detail {
 /// The curve connection's energy per edge (eq. 5.8-5.9) as a function of the two frames and the
 /// stencil's numbers alone: one type per angle policy, so its Dual<6> derivative code
-/// (frame_energy_jet) is compiled once for every curve kind of a TU.
+/// is compiled once for every curve kind of a TU.
 template <AnglePolicy Policy>
 struct CurveFrameEnergy {
   double stiffness, rest_length, rest_angle, previous;

@@ -49,8 +49,8 @@ bool constraint_rows(const A& a, const B& b, int sa, int sb, const Configuration
                      Eigen::Matrix<double, R, 1>& C, Eigen::Matrix<double, R, TwoSided<A, B>::dofs>& J) {
   using L = TwoSided<A, B>;
   const RodFrames* frames = c.frames();
-  const auto da = L::dual_frame(a, gather(a, c), frames, sa);
-  const auto db = L::dual_frame(b, gather(b, c), frames, sb);
+  const auto da = side_dual_frame(a, gather(a, c), frames, sa);
+  const auto db = side_dual_frame(b, gather(b, c), frames, sb);
   // C over the rotation-vector perturbations of both frames (elastic/frame_energy.hpp)
   using D = Dual<6>;
   const std::array<D, R> v =

@@ -48,7 +48,7 @@ struct PointSettings {
 namespace detail {
 /// The point connection's energy E_t + E_b (eq. 5.2-5.5) as a function of the two oriented frames
 /// and the stencil's numbers alone. Its type depends on the angle policy, not on the sides, so its
-/// Dual<6> derivative code (frame_energy_jet) is compiled once for every point kind of a TU.
+/// Dual<6> derivative code is compiled once for every point kind of a TU.
 template <AnglePolicy Policy>
 struct PointFrameEnergy {
   double twist_stiffness, bending_stiffness, rest_twist, previous;

@@ -147,15 +147,6 @@ Eigen::Matrix<double, 6, N> pair_rotation_jacobian(const DirectorFrame<Dual<PA>>
 }
 
 namespace detail {
-/// E and its first and second derivatives over the 6 rotation-vector perturbations of the frames
-/// ma, mb (a Dual<6> at phi = 0). One instantiation per energy type: a connection family's energy
-/// does not depend on its sides (PointFrameEnergy, CurveFrameEnergy), so its kinds share it.
-template <class Energy>
-Dual<6> frame_energy_jet(const Energy& energy, const DirectorFrame<double>& ma,
-                         const DirectorFrame<double>& mb) {
-  return energy(perturbed_frame<6>(ma, 0), perturbed_frame<6>(mb, 3));
-}
-
 /// The chain rule of the header comment for a 6 x n Jacobian J (column-major, the two frames'
 /// rotation-vector Jacobians over the stencil), the 6-gradient g and (when H is not null) the
 /// symmetric 6 x 6 Hessian H (column-major) of E over the perturbations:
@@ -186,16 +177,14 @@ void frame_pair_derivatives(const DirectorFrame<Dual<PA>>& fa, const DirectorFra
                             Eigen::Matrix<double, N, 1>& grad, Eigen::Matrix<double, N, N>& hess) {
   using D6 = Dual<6>;
   const DirectorFrame<double> ma = detail::frame_values(fa), mb = detail::frame_values(fb);
-  const D6 E = detail::frame_energy_jet(energy, ma, mb);
+  const D6 E = energy(detail::perturbed_frame<6>(ma, 0), detail::perturbed_frame<6>(mb, 3));
   value = E.value();
   const Eigen::Matrix<double, 6, 1> g = E.gradient();
   const Eigen::Matrix<double, 6, N> J = pair_rotation_jacobian<N, PA, PB>(fa, fb, ia, ib);
-  if (!hessian) {
-    detail::frame_pair_chain_rule(N, J.data(), g.data(), nullptr, grad.data(), nullptr);
-    return;
-  }
-  const Eigen::Matrix<double, 6, 6> H = E.hessian();
-  detail::frame_pair_chain_rule(N, J.data(), g.data(), H.data(), grad.data(), hess.data());
+  const Eigen::Matrix<double, 6, 6> H = hessian ? E.hessian() : Eigen::Matrix<double, 6, 6>::Zero();
+  detail::frame_pair_chain_rule(N, J.data(), g.data(), hessian ? H.data() : nullptr, grad.data(),
+                                hess.data());
+  if (!hessian) return;
   scatter_packed<PA, N>(detail::curvature_term<PA>(fa, ma, g.template head<3>()), ia, hess);
   scatter_packed<PB, N>(detail::curvature_term<PB>(fb, mb, g.template tail<3>()), ib, hess);
 }

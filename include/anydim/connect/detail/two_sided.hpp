@@ -127,12 +127,6 @@ struct TwoSided {
       acheck(b.angle(k), B::kind);
   }
 
-  /// The side's frame as a Dual<P> function of its local DOFs (side_dual_frame).
-  template <Side S>
-  static DirectorFrame<Dual<side_dofs<S>>> dual_frame(const S& s, const SideInputs<S>& in,
-                                                      const RodFrames* frames, int sign) {
-    return side_dual_frame(s, in, frames, sign);
-  }
   template <int P, int (*Map)(int)>
   static constexpr std::array<int, P> local_map() {
     std::array<int, P> m{};
@@ -160,8 +154,9 @@ struct TwoSided {
     }
     static constexpr std::array<int, pa> map_a = local_map<pa, &local_a>();
     static constexpr std::array<int, pb> map_b = local_map<pb, &local_b>();
-    frame_pair_derivatives<dofs, pa, pb>(dual_frame(a, ia, frames, sa), dual_frame(b, ib, frames, sb), map_a,
-                                         map_b, energy, req.hessian(), out.value, out.gradient, out.hessian);
+    frame_pair_derivatives<dofs, pa, pb>(side_dual_frame(a, ia, frames, sa),
+                                         side_dual_frame(b, ib, frames, sb), map_a, map_b, energy,
+                                         req.hessian(), out.value, out.gradient, out.hessian);
     if (req.hessian()) project_psd(out.hessian, req.projection); // any size: one dynamic eigensolver
     return std::isfinite(out.value) && out.gradient.allFinite() &&
            (!req.hessian() || out.hessian.allFinite());
@@ -173,8 +168,8 @@ struct TwoSided {
   static bool evaluate_reference(const A& a, const B& b, int sa, int sb, const Configuration& c,
                                  const Energy& energy, LocalEnergy<dofs>& out) {
     const RodFrames* frames = c.frames();
-    const auto da = dual_frame(a, gather(a, c), frames, sa);
-    const auto db = dual_frame(b, gather(b, c), frames, sb);
+    const auto da = side_dual_frame(a, gather(a, c), frames, sa);
+    const auto db = side_dual_frame(b, gather(b, c), frames, sb);
     using D = Dual<18>;
     Frame<D> fa, fb;
     for (int r = 0; r < 3; ++r)
