@@ -26,6 +26,7 @@ find_package(CGAL QUIET)
 find_package(TBB QUIET CONFIG)
 find_package(nlohmann_json 3 QUIET CONFIG)
 find_package(Boost 1.74 QUIET)
+find_package(ZLIB QUIET)
 
 # ---- the header-only library ----------------------------------------------------------------------
 file(GLOB_RECURSE ANYDIM_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/include/anydim/*.hpp)
@@ -68,6 +69,12 @@ if(ANYDIM_HAS_JSON)
   anydim_optional(json)
   target_link_libraries(anydim_json INTERFACE anydim nlohmann_json::nlohmann_json)
   target_compile_definitions(anydim_json INTERFACE ANYDIM_HAS_JSON)
+endif()
+set(ANYDIM_HAS_ZLIB ${ZLIB_FOUND})
+if(ANYDIM_HAS_ZLIB)
+  anydim_optional(zlib) # compressed binary VTU frames (mesh/io/vtu_appended.hpp)
+  target_link_libraries(anydim_zlib INTERFACE anydim ZLIB::ZLIB)
+  target_compile_definitions(anydim_zlib INTERFACE ANYDIM_HAS_ZLIB)
 endif()
 
 # Everything our own programs link: the library plus every optional part that was found.
