@@ -16,7 +16,7 @@ TEST_CASE("scene meshes: a plate and a rod standing on it weld into one mesh wit
        "transform": {"translate": [-0.15, -0.15, 0]}},
       {"generator": "polyline", "points": [[0, 0, 0], [0, 0, 0.1], [0, 0, 0.2]], "material": "rubber"}
     ]})");
-  const SimplicialComplex c = read_meshes(JsonNode(j));
+  const SimplicialComplex c = read_meshes(JsonNode(j)).mesh;
   // 7 x 7 plate vertices + 2 rod vertices above the shared centre vertex (welded)
   CHECK(c.vertex_count() == 49 + 2);
   CHECK(c.simplices<2>().size() == 72);
@@ -30,7 +30,7 @@ TEST_CASE("scene meshes: scale, rotate, translate in that order") {
   const nlohmann::json j = parse_json_text(R"({"meshes": [{"generator": "polyline",
     "points": [[1, 0, 0], [2, 0, 0]],
     "transform": {"scale": 2, "rotate": {"axis": [0, 0, 1], "degrees": 90}, "translate": [0, 0, 1]}}]})");
-  const SimplicialComplex c = read_meshes(JsonNode(j));
+  const SimplicialComplex c = read_meshes(JsonNode(j)).mesh;
   REQUIRE(c.vertex_count() == 2);
   CHECK((c.position(0) - Vec3(0, 2, 1)).norm() < 1e-15);
   CHECK((c.position(1) - Vec3(0, 4, 1)).norm() < 1e-15);
@@ -74,7 +74,7 @@ TEST_CASE("scene meshes: malformed entries name their JSON pointer") {
     INFO("scene " << std::string(b.json));
     const nlohmann::json j = parse_json_text(b.json);
     try {
-      (void)read_meshes(JsonNode(j));
+      (void)read_meshes(JsonNode(j)).mesh;
       FAIL("no error");
     } catch (const scene_error& e) {
       INFO("error: " << std::string(e.what()));

@@ -207,15 +207,17 @@ public:
     return {v[0], v[1], v[2]};
   }
 
-private:
-  [[nodiscard]] JsonNode member(const std::string& key) const {
-    return JsonNode((*j_)[key], path_ + "/" + detail::json_pointer_token(key));
-  }
+  /// scene_error unless this value is an object / an array.
   void require_object() const {
     if (!j_->is_object()) fail(std::string("must be an object (got ") + detail::json_type_name(*j_) + ")");
   }
   void require_array() const {
     if (!j_->is_array()) fail(std::string("must be an array (got ") + detail::json_type_name(*j_) + ")");
+  }
+
+private:
+  [[nodiscard]] JsonNode member(const std::string& key) const {
+    return JsonNode((*j_)[key], path_ + "/" + detail::json_pointer_token(key));
   }
 
   const nlohmann::json* j_;
