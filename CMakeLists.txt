@@ -206,6 +206,10 @@ endif()
 if(ANYDIM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+option(ANYDIM_BUILD_APPS "Build the scene runner `anydim` (apps/)" ${ANYDIM_TOP_LEVEL})
+if(ANYDIM_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
 
 # ---- install + export -----------------------------------------------------------------------------
 if(ANYDIM_INSTALL)
