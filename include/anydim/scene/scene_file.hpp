@@ -91,7 +91,7 @@ struct TwistScript {
 /// run (or over every frame) against bounds; `reason` says why the bound is what it is.
 struct SceneCheck {
   enum class Quantity { centroid, displacement, extent, minimum, maximum, turn, result };
-  enum class Over { end, all_frames };
+  enum class Over { end, all_frames, maximum, minimum }; // all_frames: the worst frame for the bounds
   std::string name, reason;
   Quantity quantity = Quantity::centroid;
   std::vector<int> vertices; // centroid / displacement / extent
@@ -104,6 +104,7 @@ struct SceneCheck {
   // Quantity::turn: the unwrapped angle [deg] about `axis` of the vector from vertex `from` to `to`
   int from = -1, to = -1;
   Vec3 axis = Vec3::UnitX();
+  int ref_from = -1, ref_to = -1; // "relative_to": the angle of ref_from -> ref_to is subtracted
 };
 
 struct SceneOutput {
@@ -408,13 +409,24 @@ inline SceneCheck read_check(const JsonNode& n, const SceneMeshes& m) {
     if (!(c.axis.norm() > 0)) n["axis"].fail("must be a non-zero vector");
     c.axis.normalize();
     if (c.from == c.to) n["to"].fail("must differ from \"from\"");
+    if (auto r = n.optional("relative_to")) {
+      c.ref_from = one((*r)["from"]);
+      c.ref_to = one((*r)["to"]);
+      if (c.ref_from == c.ref_to) (*r)["to"].fail("must differ from \"from\"");
+      r->finish();
+    }
   } else {
     c.vertices = read_selections(n["select"], m);
     const std::string k = n["component"].choice({"x", "y", "z", "norm"});
     c.component = k == "x" ? 0 : k == "y" ? 1 : k == "z" ? 2 : 3;
   }
-  if (auto o = n.optional("over"))
-    c.over = o->choice({"end", "all_frames"}) == "end" ? SceneCheck::Over::end : SceneCheck::Over::all_frames;
+  if (auto o = n.optional("over")) {
+    const std::string w = o->choice({"end", "all_frames", "maximum", "minimum"});
+    c.over = w == "end"          ? SceneCheck::Over::end
+             : w == "all_frames" ? SceneCheck::Over::all_frames
+             : w == "maximum"    ? SceneCheck::Over::maximum
+                                 : SceneCheck::Over::minimum;
+  }
   if (auto v = n.optional("relative")) c.relative = v->boolean();
   if (auto v = n.optional("at_frame")) {
     c.at_frame = v->integer(0, 1 << 24);

@@ -177,8 +177,12 @@ public:
         sampled_[i] = value(c, i, sim_->dofs());
         continue;
       }
-      if (c.over != SceneCheck::Over::all_frames || c.quantity == SceneCheck::Quantity::result) continue;
+      if (c.over == SceneCheck::Over::end || c.quantity == SceneCheck::Quantity::result) continue;
       const double v = value(c, i, sim_->dofs());
+      if (c.over == SceneCheck::Over::maximum || c.over == SceneCheck::Over::minimum) {
+        worst_[i] = c.over == SceneCheck::Over::maximum ? std::max(worst_[i], v) : std::min(worst_[i], v);
+        continue;
+      }
       // the worst value: the one farthest outside (or nearest to leaving) the bounds
       if (c.min && v < worst_[i]) worst_[i] = v;
       if (c.max && !c.min && v > worst_[i]) worst_[i] = v;
@@ -275,10 +279,12 @@ private:
   }
   /// The angle of the from -> to vector about the check's axis (in the plane normal to it).
   [[nodiscard]] static double planar_angle(const SceneCheck& c, const Eigen::VectorXd& q) {
-    Vec3 d = q.segment<3>(3 * c.to) - q.segment<3>(3 * c.from);
-    d -= d.dot(c.axis) * c.axis;
     const Vec3 u = c.axis.unitOrthogonal(), w = c.axis.cross(u);
-    return std::atan2(d.dot(w), d.dot(u));
+    auto angle = [&](int a, int b) {
+      const Vec3 d = q.segment<3>(3 * b) - q.segment<3>(3 * a);
+      return std::atan2(d.dot(w), d.dot(u)); // the axial component drops out
+    };
+    return angle(c.from, c.to) - (c.ref_from >= 0 ? angle(c.ref_from, c.ref_to) : 0.0);
   }
   [[nodiscard]] double value(const SceneCheck& c, std::size_t i, const Eigen::VectorXd& q) const {
     const double v = quantity(c, q);
