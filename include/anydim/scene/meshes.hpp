@@ -10,11 +10,11 @@
 //                             "translate": [x, y, z]}}, ...],
 //   "weld_tolerance": 1e-9                                  (m; vertices closer than this are one)
 // Generators (the model follows from the simplex dimension: rods, shells, solids):
-//   polyline {points: [[x,y,z]...], closed}   helix {radius, pitch, turns, segments}
-//   circle {radius, segments}                 rectangle {size: [lx, ly], cells: [nx, ny]}
-//   disk {radius, cells}                      cylinder {radius, height, cells: [around, along]}
-//   sphere {radius, subdivisions}             box {min: [..], max: [..], cells: [n0, n1, n2], split:
-//   "five"|"six", spherify: false (a cube mapped onto its inscribed ball)}
+//   polyline {points: [[x,y,z]...], closed, subdivide: n (each segment split into n edges)}   helix {radius,
+//   pitch, turns, segments} circle {radius, segments}                 rectangle {size: [lx, ly], cells: [nx,
+//   ny]} disk {radius, cells, dome: h (lifts it onto z = h (1 - r^2 / R^2))}                      cylinder
+//   {radius, height, cells: [around, along]} sphere {radius, subdivisions}             box {min: [..], max:
+//   [..], cells: [n0, n1, n2], split: "five"|"six", spherify: false (a cube mapped onto its inscribed ball)}
 //   explicit {points: [[x,y,z]...], edges / triangles / tets: [[i, j, ..]...]} (tets oriented)
 // File meshes: {"file": "part.msh" | .obj | .ply | TetGen .node / .ele, "tags": {"by_name": {group:
 // material}, "by_id": {"3": material}, "default": material, "require_rule": false}} (relative to the
@@ -139,6 +139,16 @@ inline SimplicialComplex generate_mesh(const JsonNode& e, const std::string& g, 
       pts.push_back(p.vec3());
     if (pts.size() < 2) e["points"].fail("needs at least 2 points (got " + std::to_string(pts.size()) + ")");
     const bool closed = e.optional("closed") ? e["closed"].boolean() : false;
+    if (auto d = e.optional("subdivide")) { // every segment split into n equal edges
+      const int n = d->integer(1, 1 << 16);
+      if (closed) pts.push_back(pts.front());
+      std::vector<Vec3> fine;
+      for (std::size_t i = 0; i + 1 < pts.size(); ++i)
+        for (int k = 0; k < n; ++k)
+          fine.push_back(pts[i] + (pts[i + 1] - pts[i]) * (static_cast<double>(k) / n));
+      if (!closed) fine.push_back(pts.back());
+      pts = std::move(fine);
+    }
     return make_polyline_rod(pts, closed, o);
   }
   if (g == "helix")
@@ -152,7 +162,17 @@ inline SimplicialComplex generate_mesh(const JsonNode& e, const std::string& g, 
     return make_rectangle_shell(size.at(0).positive(), size.at(1).positive(), scene_count(cells.at(0)),
                                 scene_count(cells.at(1)), o);
   }
-  if (g == "disk") return make_disk_shell(e["radius"].positive(), scene_count(e["cells"]), o);
+  if (g == "disk") {
+    const double R = e["radius"].positive();
+    SimplicialComplex d = make_disk_shell(R, scene_count(e["cells"]), o);
+    if (auto h = e.optional("dome")) { // a paraboloid cap z = h (1 - r^2 / R^2): an umbrella's canopy
+      const double height = h->number();
+      transform_vertices(d, [&](const Vec3& x) {
+        return Vec3(x.x(), x.y(), height * (1.0 - (x.x() * x.x() + x.y() * x.y()) / (R * R)));
+      });
+    }
+    return d;
+  }
   if (g == "cylinder") {
     const JsonNode cells = e["cells"];
     (void)cells.numbers(2);

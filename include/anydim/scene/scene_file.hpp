@@ -345,10 +345,7 @@ inline void read_simulation(const JsonNode& root, SceneSpec& s) {
 inline void read_contact(const JsonNode& root, SceneSpec& s) {
   const auto c = root.optional("contact");
   if (!c) return;
-  if (auto e = c->optional("enabled"); e && !e->boolean()) {
-    c->finish();
-    return;
-  }
+  const bool enabled = c->optional("enabled") ? (*c)["enabled"].boolean() : true; // the rest is still checked
   contact::ContactOptions o;
   if (auto v = c->optional("thickness")) o.thickness = v->positive();
   if (auto v = c->optional("friction")) o.friction = v->non_negative();
@@ -376,7 +373,7 @@ inline void read_contact(const JsonNode& root, SceneSpec& s) {
     }
   }
   c->finish();
-  s.contact = o;
+  if (enabled) s.contact = o;
 }
 
 inline SceneCheck read_check(const JsonNode& n, const SceneMeshes& m) {

@@ -6,17 +6,19 @@
 //   "box": {"min": [x,y,z], "max": [x,y,z]}  inside the closed box (widened by `tolerance`)
 //   "sphere": {"centre": [x,y,z], "radius": r}
 //   "plane": {"point": [x,y,z], "normal": [x,y,z]}   on the normal's side: (x - p) . n >= -tolerance
+//                                            (a list of planes: on every one's side)
 //   "vertices": [i, j, ...]                  these ids (each checked against the vertex count)
 //   "nearest": [x,y,z]                       the one vertex nearest to the point (of those selected
 //                                            by the other keys)
 //   "extreme": [dx,dy,dz]                    the vertices with the largest x . d (within tolerance)
+//   "line": {"point": [x,y,z], "direction": [x,y,z]}   within `tolerance` of the infinite line
 //   "on_boundary": true | false              vertices on (off) the boundary: boundary edges of the
 //                                            triangles, boundary triangles of the tets
 //   "helix": {"axis_point": [x,y,z], "axis": [x,y,z], "rise": r, "through": [x,y,z],
 //             "tolerance_degrees": t}     vertices on the helix about the axis that passes through
 //                                            the point `through` and climbs r per turn (r > 0: right-
 //                                            handed about the axis), angle within t (default 1e-6)
-//   "tolerance": t                           metres, default 1e-9 (box, plane, sphere, extreme)
+//   "tolerance": t                           metres, default 1e-9 (box, plane, sphere, line, extreme)
 //
 // Every position is the rest (merged, transformed) position. A selection that selects nothing is a
 // scene_error at its JSON pointer: a typo in a box must not silently pin nothing.
@@ -93,12 +95,30 @@ inline std::vector<int> read_selection(const JsonNode& n, const SceneMeshes& m) 
     s->finish();
     keep([&](int v) { return (c.position(v) - o).norm() <= r + tol; });
   }
-  if (auto p = n.optional("plane")) {
-    const Vec3 o = (*p)["point"].vec3(), d = (*p)["normal"].vec3();
-    if (!(d.norm() > 0)) (*p)["normal"].fail("must be a non-zero vector");
-    p->finish();
+  if (auto ps = n.optional("plane")) { // one plane or a list (their sides intersected)
+    const auto one = [&](const JsonNode& p) {
+      const Vec3 o = p["point"].vec3(), d = p["normal"].vec3();
+      if (!(d.norm() > 0)) p["normal"].fail("must be a non-zero vector");
+      p.finish();
+      const Vec3 u = d.normalized();
+      keep([&](int v) { return (c.position(v) - o).dot(u) >= -tol; });
+    };
+    if (ps->json().is_array()) {
+      for (const JsonNode& p : ps->elements())
+        one(p);
+    } else {
+      one(*ps);
+    }
+  }
+  if (auto l = n.optional("line")) {
+    const Vec3 o = (*l)["point"].vec3(), d = (*l)["direction"].vec3();
+    if (!(d.norm() > 0)) (*l)["direction"].fail("must be a non-zero vector");
+    l->finish();
     const Vec3 u = d.normalized();
-    keep([&](int v) { return (c.position(v) - o).dot(u) >= -tol; });
+    keep([&](int v) {
+      const Vec3 x = c.position(v) - o;
+      return (x - x.dot(u) * u).norm() <= tol;
+    });
   }
   if (auto b = n.optional("on_boundary")) {
     const bool want = b->boolean();
