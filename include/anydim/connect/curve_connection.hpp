@@ -21,6 +21,7 @@
 #include <anydim/elastic/energy_concepts.hpp>
 
 #include <optional>
+#include <span>
 #include <vector>
 
 namespace anydim {
@@ -135,7 +136,25 @@ public:
       if (admissible(stencils_[i], c)) stencils_[i].previous = angle(i, c);
   }
 
+  /// Checkpoint state: each stencil's tracked angle delta_old (what end_step updates), one double per
+  /// stencil.
+  [[nodiscard]] std::size_t state_size() const { return stencils_.size(); }
+  void save_state(std::span<double> out) const {
+    check_state_size(out.size());
+    for (std::size_t i = 0; i < stencils_.size(); ++i)
+      out[i] = stencils_[i].previous;
+  }
+  void load_state(std::span<const double> in) {
+    check_state_size(in.size());
+    for (std::size_t i = 0; i < stencils_.size(); ++i)
+      stencils_[i].previous = in[i];
+  }
+
 private:
+  void check_state_size(std::size_t n) const {
+    if (n != stencils_.size())
+      raise<input_error>("CurveConnection: state of ", n, " doubles for ", stencils_.size(), " stencils");
+  }
   static detail::CurveFrameEnergy<Policy> energy_of(const Stencil& st) {
     return {st.stiffness, st.rest_length, st.rest_angle, st.previous};
   }

@@ -84,6 +84,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -649,6 +650,29 @@ public:
   [[nodiscard]] const Primitives& primitives() const { return P_; }
   [[nodiscard]] ContactOptions& options() { return o_; }
   [[nodiscard]] const PairSkip& skipped() const { return skip_; }
+
+  /// Checkpoint state: [first call done (0 / 1), n_pt, n_ee, the n_pt excluded point-triangle keys,
+  /// the n_ee excluded edge-edge keys] (keys ascending; PairSkip::key).
+  [[nodiscard]] std::vector<std::uint64_t> save_state() const override {
+    std::vector<std::uint64_t> pt(skip_.point_triangle.begin(), skip_.point_triangle.end());
+    std::vector<std::uint64_t> ee(skip_.edge_edge.begin(), skip_.edge_edge.end());
+    std::sort(pt.begin(), pt.end());
+    std::sort(ee.begin(), ee.end());
+    std::vector<std::uint64_t> w{checked_ ? 1u : 0u, pt.size(), ee.size()};
+    w.insert(w.end(), pt.begin(), pt.end());
+    w.insert(w.end(), ee.begin(), ee.end());
+    return w;
+  }
+  void load_state(std::span<const std::uint64_t> w) override {
+    if (w.size() < 3 || w[0] > 1 || w[1] > w.size() || w[2] > w.size() || 3 + w[1] + w[2] != w.size())
+      raise<input_error>("BridsonContactStage::load_state: ", w.size(),
+                         " words do not hold a contact state (flag, counts, excluded pairs)");
+    PairSkip skip;
+    skip.point_triangle.insert(w.begin() + 3, w.begin() + 3 + static_cast<std::ptrdiff_t>(w[1]));
+    skip.edge_edge.insert(w.begin() + 3 + static_cast<std::ptrdiff_t>(w[1]), w.end());
+    skip_ = std::move(skip);
+    checked_ = w[0] == 1;
+  }
 
   ContactReport apply(const Eigen::VectorXd& q0, Eigen::VectorXd& v, const std::vector<char>& fixed,
                       double h) override {

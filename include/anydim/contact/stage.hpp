@@ -16,9 +16,17 @@
 //   h      the step.
 // It returns a ContactReport and raises anydim::input_error for bad input (sizes, an intersecting start
 // state) or anydim::step_error when the fail-safe cannot resolve the step.
+//
+// State across steps (checkpoints, integrate/checkpoint.hpp): save_state() returns the words that
+// load_state() restores so that every later apply() computes bit for bit what the saving stage's
+// would; a stage without such state keeps the defaults (no words; load_state rejects any).
+#include <anydim/core/errors.hpp>
+
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 namespace anydim::contact {
@@ -62,6 +70,13 @@ public:
   virtual ~ContactStage() = default;
   virtual ContactReport apply(const Eigen::VectorXd& q0, Eigen::VectorXd& v, const std::vector<char>& fixed,
                               double h) = 0;
+  /// The stage's state that crosses steps, as words (see the header comment).
+  [[nodiscard]] virtual std::vector<std::uint64_t> save_state() const { return {}; }
+  /// Restores what save_state() returned; input_error when the words do not fit this stage.
+  virtual void load_state(std::span<const std::uint64_t> words) {
+    if (!words.empty())
+      raise<input_error>("ContactStage::load_state: ", words.size(), " words for a stage without state");
+  }
 };
 
 } // namespace anydim::contact

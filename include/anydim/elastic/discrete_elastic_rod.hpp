@@ -36,6 +36,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <span>
 #include <vector>
 
 namespace anydim {
@@ -219,7 +220,24 @@ public:
           reference_twist_of<double>(j, frames, c.x(j.vertices[0]), c.x(j.vertices[1]), c.x(j.vertices[2]));
   }
 
+  /// Checkpoint state: each joint's reference twist (the anchor end_step stores), one double per joint.
+  [[nodiscard]] std::size_t state_size() const { return joints_.size(); }
+  void save_state(std::span<double> out) const {
+    check_state_size(out.size());
+    for (std::size_t i = 0; i < joints_.size(); ++i)
+      out[i] = joints_[i].reference_twist;
+  }
+  void load_state(std::span<const double> in) {
+    check_state_size(in.size());
+    for (std::size_t i = 0; i < joints_.size(); ++i)
+      joints_[i].reference_twist = in[i];
+  }
+
 private:
+  void check_state_size(std::size_t n) const {
+    if (n != joints_.size())
+      raise<input_error>("DiscreteElasticRod: state of ", n, " doubles for ", joints_.size(), " joints");
+  }
   template <class T>
   static void set_energies(const Joint& j, Parts<T>& p) {
     const Eigen::Matrix<T, 2, 1> dk = p.curvature - j.rest_curvature.template cast<T>();
@@ -277,6 +295,6 @@ private:
   std::vector<std::array<int, 11>> dofs_;
 };
 
-static_assert(SteppedEnergyTerm<DiscreteElasticRod>);
+static_assert(SteppedEnergyTerm<DiscreteElasticRod> && StatefulEnergyTerm<DiscreteElasticRod>);
 
 } // namespace anydim

@@ -9,6 +9,9 @@
 // indices) and evaluates its value, gradient and Hessian there. The integrator sums terms, assembles
 // the sparse Hessian on a pattern built once from `dofs`, and calls each term's optional
 // `end_step` hook after an accepted step (connections update their incremental angles there).
+// A term whose end_step changes what the next step computes also carries that state through a
+// checkpoint (integrate/checkpoint.hpp): `state_size` doubles, written by `save_state` and restored
+// exactly (bit for bit) by `load_state`; terms without state cost nothing there either.
 #include <anydim/elastic/projection.hpp>
 #include <anydim/elastic/rod_frames.hpp>
 
@@ -16,6 +19,7 @@
 #include <concepts>
 #include <cstddef>
 #include <Eigen/Core>
+#include <span>
 
 namespace anydim {
 
@@ -92,6 +96,19 @@ concept SteppedEnergyTerm = EnergyTerm<T> && requires(T& t, const Configuration&
   t.end_step(c);
 };
 
+/// An energy term with state that crosses steps (what end_step updates), saved and restored by
+/// checkpoints: `state_size()` doubles, a function of the term's structure (its stencils) only, never
+/// of the state's values (a checkpoint's header compares it); `save_state(out)` writes exactly that
+/// many (out.size() == state_size()); `load_state(in)` restores them, after which every evaluate and
+/// end_step computes bit for bit what it computed when they were saved.
+template <class T>
+concept StatefulEnergyTerm = EnergyTerm<T> &&
+    requires(const T& ct, T& t, std::span<double> out, std::span<const double> in) {
+  { ct.state_size() } -> std::convertible_to<std::size_t>;
+  ct.save_state(out);
+  t.load_state(in);
+};
+
 /// True when the term reads the time-parallel rod frames (then the model keeps and updates them).
 template <class T>
 constexpr bool uses_rod_frames() {
@@ -118,6 +135,30 @@ constexpr bool weak_couplings() {
 template <EnergyTerm T>
 void end_step(T& t, const Configuration& c) {
   if constexpr (SteppedEnergyTerm<T>) t.end_step(c);
+}
+
+/// The term's checkpoint state size in doubles (0 for a term without state).
+template <EnergyTerm T>
+std::size_t state_size(const T& t) {
+  if constexpr (StatefulEnergyTerm<T>)
+    return static_cast<std::size_t>(t.state_size());
+  else
+    return 0;
+}
+/// t.save_state(out) for a term with state, nothing otherwise (out is then empty). A term with an
+/// end_step hook but no save_state does not compile here: its state would be lost by a checkpoint.
+template <EnergyTerm T>
+void save_state(const T& t, std::span<double> out) {
+  static_assert(!SteppedEnergyTerm<T> || StatefulEnergyTerm<T>,
+                "a term with end_step must expose state_size / save_state / load_state to be checkpointed");
+  if constexpr (StatefulEnergyTerm<T>) t.save_state(out);
+}
+/// t.load_state(in) for a term with state, nothing otherwise.
+template <EnergyTerm T>
+void load_state(T& t, std::span<const double> in) {
+  static_assert(!SteppedEnergyTerm<T> || StatefulEnergyTerm<T>,
+                "a term with end_step must expose state_size / save_state / load_state to be checkpointed");
+  if constexpr (StatefulEnergyTerm<T>) t.load_state(in);
 }
 
 } // namespace anydim

@@ -6,12 +6,20 @@
 // reads rod frames) keeps no frames and does no frame updates (`has_rods` is false at compile time);
 // a term type with no stencils costs an empty loop. New terms (e.g. connection energies) extend a
 // model with `extend(model, term)`, which returns ElasticModel<Terms..., New>.
+//
+// Checkpoint state (integrate/checkpoint.hpp): the state that crosses steps is the rod frames
+// (RodFrames::save_state, part 0) and every StatefulEnergyTerm's (parts 1..term_count, in term order;
+// 0 doubles for a term without state). save_state writes the parts one after the other, load_state
+// restores them bit for bit.
 #include <anydim/core/errors.hpp>
 #include <anydim/elastic/energy_concepts.hpp>
 #include <anydim/elastic/rod_frames.hpp>
 
+#include <array>
 #include <cstddef>
 #include <Eigen/SparseCore>
+#include <numeric>
+#include <span>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -102,6 +110,39 @@ public:
     std::apply([&](const auto&... t) { (f(t), ...); }, terms_);
   }
 
+  /// Checkpoint state sizes in doubles: [0] the rod frames (0 without rods), [1 + i] term i.
+  [[nodiscard]] std::array<std::size_t, term_count + 1> state_sizes() const {
+    std::array<std::size_t, term_count + 1> n{};
+    n[0] = has_rods ? frames_.state_size() : 0;
+    std::size_t i = 1;
+    for_each_term([&](const auto& t) { n[i++] = anydim::state_size(t); });
+    return n;
+  }
+  [[nodiscard]] std::size_t state_size() const {
+    const auto n = state_sizes();
+    return std::accumulate(n.begin(), n.end(), std::size_t{0});
+  }
+  /// Writes the parts of state_sizes() one after the other (out.size() == state_size()).
+  void save_state(std::span<double> out) const {
+    const auto n = check_state(out.size());
+    if constexpr (has_rods) frames_.save_state(out.first(n[0]));
+    std::size_t at = n[0], i = 1;
+    for_each_term([&](const auto& t) {
+      anydim::save_state(t, out.subspan(at, n[i]));
+      at += n[i++];
+    });
+  }
+  /// Restores what save_state wrote (in.size() == state_size()).
+  void load_state(std::span<const double> in) {
+    const auto n = check_state(in.size());
+    if constexpr (has_rods) frames_.load_state(in.first(n[0]));
+    std::size_t at = n[0], i = 1;
+    for_each_term([&](auto& t) {
+      anydim::load_state(t, in.subspan(at, n[i]));
+      at += n[i++];
+    });
+  }
+
   /// Total elastic energy at q (serial; the integrator assembles in parallel).
   [[nodiscard]] double energy(const Eigen::VectorXd& q) const { return model_energy(*this, q); }
   /// Gradient of the total elastic energy at q (serial; for diagnostics and tests).
@@ -116,6 +157,14 @@ public:
   void end_step(const Eigen::VectorXd& q) { model_end_step(*this, q); }
 
 private:
+  std::array<std::size_t, term_count + 1> check_state(std::size_t size) const {
+    const auto n = state_sizes();
+    const std::size_t total = std::accumulate(n.begin(), n.end(), std::size_t{0});
+    if (size != total)
+      raise<input_error>("ElasticModel: state of ", size, " doubles, the model's is ", total);
+    return n;
+  }
+
   DofLayout layout_;
   Eigen::VectorXd q0_;
   Eigen::VectorXd mass_;

@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <span>
 #include <vector>
 
 namespace anydim {
@@ -118,6 +119,26 @@ public:
     }
   }
 
+  /// Checkpoint state (integrate/checkpoint.hpp): per edge the stored tangent and reference director,
+  /// [t_x, t_y, t_z, r_x, r_y, r_z], 6 doubles per edge; load_state restores them bit for bit.
+  [[nodiscard]] std::size_t state_size() const { return 6 * edges_.size(); }
+  void save_state(std::span<double> out) const {
+    check_state_size(out.size());
+    for (std::size_t e = 0; e < edges_.size(); ++e)
+      for (int c = 0; c < 3; ++c) {
+        out[6 * e + static_cast<std::size_t>(c)] = tangent_[e][c];
+        out[6 * e + 3 + static_cast<std::size_t>(c)] = reference_[e][c];
+      }
+  }
+  void load_state(std::span<const double> in) {
+    check_state_size(in.size());
+    for (std::size_t e = 0; e < edges_.size(); ++e)
+      for (int c = 0; c < 3; ++c) {
+        tangent_[e][c] = in[6 * e + static_cast<std::size_t>(c)];
+        reference_[e][c] = in[6 * e + 3 + static_cast<std::size_t>(c)];
+      }
+  }
+
   /// Rigidly rotates the stored frames (used to state rigid-motion invariance).
   void rotate(const Mat3& R) {
     for (std::size_t e = 0; e < edges_.size(); ++e) {
@@ -127,6 +148,11 @@ public:
   }
 
 private:
+  void check_state_size(std::size_t n) const {
+    if (n != state_size())
+      raise<input_error>("RodFrames: state of ", n, " doubles for ", size(), " edges (", state_size(), ")");
+  }
+
   std::vector<std::array<int, 2>> edges_;
   std::vector<Vec3> tangent_;
   std::vector<Vec3> reference_;

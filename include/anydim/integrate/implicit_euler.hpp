@@ -21,6 +21,17 @@
 // energy term's end_step hook runs (reference-twist anchors, connections' incremental angles).
 // A failed step (no convergence within max_newton_iterations, NaN, a stencil that stays
 // inadmissible) keeps the last good state and throws step_error, unless adaptive step halving is on.
+//
+// State across steps (what a checkpoint carries, integrate/checkpoint.hpp): q_n, v_n, the time, the
+// accepted step count, the projection memory's counter (steps since a solve needed projection) and
+// the hard constraints' multipliers (the warm start of the next constrained solve): IntegratorState,
+// read by saved_state() and set by restore_state(); the model's frames and terms carry their own
+// (ElasticModel::save_state), the contact stage its own (ContactStage::save_state). A cached numeric
+// factor (reuse_factorization, whose reused-factor CG starts from it) cannot be saved:
+// restore_state() drops it, and a run that writes a checkpoint drops its own at that point too
+// (drop_factorizations()), so that both continue with the same arithmetic. Everything else the
+// integrator keeps (the pattern and its symbolic analysis, K_n, reports) is rebuilt identically from
+// the model and the fixed DOFs.
 #include <anydim/contact/stage.hpp>
 #include <anydim/core/errors.hpp>
 #include <anydim/core/timer.hpp>
@@ -32,6 +43,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -157,6 +169,15 @@ struct StepReport {
   double contact_seconds = 0.0;   // time in the contact stage, all substeps
 };
 
+/// The integrator's state that crosses steps (see the header comment).
+struct IntegratorState {
+  Eigen::VectorXd q, v;              // DOFs and velocities at the last accepted step
+  double time = 0.0;                 // t_n
+  std::int64_t steps = 0;            // accepted step() calls
+  std::int64_t since_projection = 0; // Newton solves since one needed projection (projection_memory)
+  Eigen::VectorXd multipliers;       // lambda of the last constrained solve (empty before the first)
+};
+
 template <class Model>
 class ImplicitEuler {
 public:
@@ -170,6 +191,9 @@ public:
   [[nodiscard]] double time() const { return t_; }
   [[nodiscard]] Vec3 position(int v) const { return q_.segment<3>(3 * v); }
   [[nodiscard]] Model& model() { return *model_; }
+  [[nodiscard]] const Model& model() const { return *model_; }
+  /// Accepted step() calls so far (substeps of a halved step count once).
+  [[nodiscard]] std::int64_t steps() const { return steps_; }
   [[nodiscard]] IntegratorOptions& options() { return options_; }
   [[nodiscard]] const IntegratorOptions& options() const { return options_; }
   [[nodiscard]] StageTimer& timer() { return timer_; }
@@ -187,6 +211,47 @@ public:
     v_ = v;
   }
   void set_velocity(const Eigen::VectorXd& v) { set_state(q_, v); }
+
+  // --- checkpoints (integrate/checkpoint.hpp) -------------------------------------------------------
+  /// The state that crosses steps (header comment).
+  [[nodiscard]] IntegratorState saved_state() const {
+    return {q_, v_, t_, steps_, static_cast<std::int64_t>(steps_since_projection_), multipliers_};
+  }
+  /// Sets what saved_state() returned (of an integrator on the same model, fixed DOFs and
+  /// constraints) and drops the cached factors: the next step computes bit for bit what the saving
+  /// integrator's next step computed after drop_factorizations(). input_error on wrong sizes, a
+  /// non-finite state or multipliers that do not fit the constraints.
+  void restore_state(const IntegratorState& s) {
+    if (s.q.size() != q_.size() || s.v.size() != v_.size())
+      raise<input_error>("ImplicitEuler::restore_state: ", s.q.size(), " DOFs and ", s.v.size(),
+                         " velocities for a model of ", q_.size());
+    if (!s.q.allFinite() || !s.v.allFinite())
+      raise<input_error>("ImplicitEuler::restore_state: state is not finite");
+    if (!std::isfinite(s.time)) raise<input_error>("ImplicitEuler::restore_state: time is not finite");
+    if (s.steps < 0 || s.since_projection < 0)
+      raise<input_error>("ImplicitEuler::restore_state: negative step counts (", s.steps, ", ",
+                         s.since_projection, ")");
+    const Eigen::Index rows = constraints_ ? constraints_->rows() : 0;
+    if (s.multipliers.size() != 0 && s.multipliers.size() != rows)
+      raise<input_error>("ImplicitEuler::restore_state: ", s.multipliers.size(), " multipliers for ", rows,
+                         " constraint rows");
+    if (!s.multipliers.allFinite())
+      raise<input_error>("ImplicitEuler::restore_state: multipliers are not finite");
+    q_ = s.q;
+    v_ = s.v;
+    t_ = s.time;
+    steps_ = s.steps;
+    steps_since_projection_ =
+        static_cast<int>(std::min<std::int64_t>(s.since_projection, std::numeric_limits<int>::max()));
+    multipliers_ = s.multipliers;
+    drop_factorizations();
+  }
+  /// Forgets the cached numeric factors (A's and the sparsified preconditioner's; the analyses stay):
+  /// with reuse_factorization the next Newton system is factorised afresh, as after restore_state().
+  void drop_factorizations() {
+    solver_.drop_factor();
+    narrow_solver_.drop_factor();
+  }
 
   // --- boundary conditions ---------------------------------------------------------------------------
   /// Fixes vertex v at its current position.
@@ -880,6 +945,7 @@ private:
   IntegratorOptions options_;
   Eigen::VectorXd q_, v_, external_;
   double t_ = 0.0;
+  std::int64_t steps_ = 0;
   double size_ = 1.0;
   std::vector<char> fixed_;
   std::vector<std::function<double(double)>> scripts_;
@@ -933,6 +999,7 @@ StepReport ImplicitEuler<Model>::step() {
   check_options();
   StepReport rep;
   advance(options_.dt, 0, rep);
+  ++steps_;
   return rep;
 }
 template <class Model>

@@ -81,6 +81,10 @@ public:
     factor_valid_ = false;
   }
 
+  /// Forgets the numeric factor only (the analysis stays): the next reuse has no factor to precondition
+  /// with, exactly as after a fresh analysis of the same pattern (checkpoints: integrate/checkpoint.hpp).
+  void drop_factor() { factor_valid_ = false; }
+
   /// Symbolic analysis of the pattern (fill-reducing ordering, supernodes); once per pattern.
   void analyze(const Matrix& lower) {
     switch (kind_) {

@@ -12,10 +12,23 @@
 // Fixed vertices are pinned; a rod edge with both ends fixed also has its material angle pinned (a
 // clamp). Scripted vertices follow their RigidScript from their rest positions; their rod angles stay
 // free. Checks are sampled after every frame (over: all_frames) or at the end.
+//
+// Checkpoints: save_checkpoint(path) writes the integrator's, the model's and the contact stage's
+// state (integrate/checkpoint.hpp, labelled with the scene's name) and this run's own: the frame
+// counter, the statistics results() reports (seconds, contact seconds, largest connection gap, Newton
+// iterations, contact pairs, largest intersection count) and every check's running state (worst
+// value, unwrapped turn and its last angle, the sample at its frame), with dt and steps_per_frame.
+// load_checkpoint(path) into a SceneSimulation of the same scene (same variant and --set values)
+// restores all of it: the following frames are bit for bit those of the run that wrote it (with
+// reuse_factorization on: of that run, which dropped its cached factor at the checkpoint), and
+// results() counts the frames of both runs. A checkpoint of another scene is an input_error naming
+// the mismatch; a truncated or corrupt file an io_error. results()["state_hash"] identifies the
+// state bit for bit (equal hashes of two runs' final states: equal DOFs and velocities).
 // Requires anydim::json (ANYDIM_HAS_JSON).
 #include <anydim/connect/build.hpp>
 #include <anydim/contact/mesh_primitives.hpp>
 #include <anydim/contact/response.hpp>
+#include <anydim/integrate/checkpoint.hpp>
 #include <anydim/integrate/implicit_euler.hpp>
 #include <anydim/scene/scene_file.hpp>
 
@@ -25,6 +38,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <memory>
@@ -212,7 +227,79 @@ public:
     if (spec_->count_intersections && spec_->contact) out["intersections"] = max_intersections_;
     out["final_energy"] = sim_->kinetic_energy() + sim_->potential_energy();
     out["time"] = sim_->time();
+    out["state_hash"] = static_cast<double>(state_hash());
     return out;
+  }
+
+  /// FNV-1a 64 over the bits of the DOFs and then the velocities, its low 48 bits (exact in a double).
+  [[nodiscard]] std::uint64_t state_hash() const {
+    const auto& q = sim_->dofs();
+    const auto& v = sim_->velocity();
+    std::uint64_t h = detail::fnv1a(q.data(), static_cast<std::size_t>(q.size()) * sizeof(double));
+    h = detail::fnv1a(v.data(), static_cast<std::size_t>(v.size()) * sizeof(double), h);
+    return h & ((std::uint64_t{1} << 48) - 1);
+  }
+
+  /// Writes the run's state to `path` (see the header comment); returns the file's size in bytes.
+  std::uint64_t save_checkpoint(const std::filesystem::path& path) {
+    std::vector<double> x{static_cast<double>(frame_),
+                          seconds_,
+                          contact_seconds_,
+                          max_gap_,
+                          static_cast<double>(newton_),
+                          static_cast<double>(contact_pairs_),
+                          static_cast<double>(max_intersections_),
+                          spec_->integrator.dt,
+                          static_cast<double>(spec_->steps_per_frame),
+                          static_cast<double>(spec_->checks.size())};
+    for (const auto* a : {&worst_, &turn_, &last_angle_, &sampled_})
+      x.insert(x.end(), a->begin(), a->end());
+    return anydim::save_checkpoint(path, *sim_, x, spec_->name);
+  }
+
+  /// Restores the run from a checkpoint of this scene (see the header comment); unchanged on error.
+  void load_checkpoint(const std::filesystem::path& path) {
+    const std::size_t nc = spec_->checks.size();
+    ImplicitEuler<Model>& sim = *sim_;
+    // the run's own numbers are checked before anything is restored
+    const CheckpointHeader h = read_checkpoint_header(path);
+    if (h.label != spec_->name)
+      raise<input_error>("checkpoint ", path.string(), " is of scene \"", h.label, "\", this run is \"",
+                         spec_->name, "\"");
+    if (h.extra != run_state_size + 4 * nc)
+      raise<input_error>("checkpoint ", path.string(), ": ", h.extra, " run statistics where scene \"",
+                         spec_->name, "\" with ", nc, " checks has ", run_state_size + 4 * nc);
+    const IntegratorState before = sim.saved_state();
+    std::vector<double> model_before(cm_->model.state_size());
+    cm_->model.save_state(model_before);
+    const std::vector<std::uint64_t> contact_before =
+        sim.contact_stage() ? sim.contact_stage()->save_state() : std::vector<std::uint64_t>{};
+    const std::vector<double> x = anydim::load_checkpoint(path, sim);
+    auto fail = [&](auto&&... what) {
+      sim.restore_state(before);
+      cm_->model.load_state(model_before);
+      if (sim.contact_stage()) sim.contact_stage()->load_state(contact_before);
+      raise<input_error>("checkpoint ", path.string(), ": ", what...);
+    };
+    if (x.size() != run_state_size + 4 * nc || x[9] != static_cast<double>(nc))
+      fail("the run statistics do not fit the scene's ", nc, " checks");
+    if (x[7] != spec_->integrator.dt || x[8] != static_cast<double>(spec_->steps_per_frame))
+      fail("written with dt ", x[7], " and ", x[8], " steps per frame, this run has dt ",
+           spec_->integrator.dt, " and ", spec_->steps_per_frame);
+    if (!(x[0] >= 0) || x[0] != std::floor(x[0])) fail("frame counter ", x[0], " is not a frame");
+    frame_ = static_cast<int>(x[0]);
+    seconds_ = x[1];
+    contact_seconds_ = x[2];
+    max_gap_ = x[3];
+    newton_ = static_cast<long>(x[4]);
+    contact_pairs_ = static_cast<long>(x[5]);
+    max_intersections_ = static_cast<int>(x[6]);
+    std::size_t at = run_state_size;
+    for (auto* a : {&worst_, &turn_, &last_angle_, &sampled_}) {
+      std::copy(x.begin() + static_cast<std::ptrdiff_t>(at), x.begin() + static_cast<std::ptrdiff_t>(at + nc),
+                a->begin());
+      at += nc;
+    }
   }
 
   /// Every check of the scene against the run so far (call at the end).
@@ -290,6 +377,8 @@ private:
     const double v = quantity(c, q);
     return c.relative ? v / start_[i] : v;
   }
+
+  static constexpr std::size_t run_state_size = 10; // save_checkpoint's numbers before the checks'
 
   const SceneSpec* spec_;
   std::unique_ptr<Connected> cm_;

@@ -16,6 +16,13 @@
 // entries keep the order of the calls (ParaView sorts by timestep). '&', '<', '>' and '"' in file names
 // are written as XML entities.
 //
+// Resuming a run (PvdWriter(dir, name, PvdWriter::Resume{t})): the existing DIR/<name>.pvd is read
+// back, its DataSets with timestep < t are kept in their order and the later ones dropped (frames of
+// the run past the point it resumes from, which the resumed run writes again), and the collection is
+// rewritten at once; a missing file starts an empty collection. A file that is not a collection as
+// written here (no </VTKFile>, a DataSet without timestep or file, a timestep that is not a number)
+// is an io_error naming the file and the entry.
+//
 // Format (VTK File Formats, Kitware, VTK User's Guide; ParaView's collection reader):
 //   <?xml version="1.0"?>
 //   <VTKFile type="Collection" version="0.1">
@@ -29,6 +36,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -49,6 +57,24 @@ public:
     write();
   }
 
+  /// See the header comment: continue DIR/<name>.pvd, keeping the DataSets with timestep < before.
+  struct Resume {
+    double before;
+  };
+  PvdWriter(const std::filesystem::path& dir, const std::string& name, Resume resume)
+      : path_(dir / (name + ".pvd")), tmp_(dir / (name + ".pvd.tmp")) {
+    if (name.empty() || name.find('/') != std::string::npos)
+      raise<io_error>(path_.string(), ": PvdWriter: the collection name '", name,
+                      "' must be a plain file name");
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) raise<io_error>(dir.string(), ": cannot create the directory (", ec.message(), ")");
+    if (std::filesystem::exists(path_, ec))
+      for (auto& e : read_entries())
+        if (e.first < resume.before) entries_.push_back(std::move(e));
+    write();
+  }
+
   /// Appends DataSet timestep="time" file="relative_file" and rewrites the collection atomically.
   void add(double time, const std::string& relative_file) {
     if (!std::isfinite(time)) raise<io_error>(path_.string(), ": PvdWriter::add: time is not finite");
@@ -66,6 +92,8 @@ public:
 
   [[nodiscard]] const std::filesystem::path& path() const { return path_; }
   [[nodiscard]] std::size_t size() const { return entries_.size(); }
+  /// The DataSets listed so far: (timestep, file).
+  [[nodiscard]] const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
 
 private:
   static std::string shortest(double t) {
@@ -92,6 +120,58 @@ private:
       default:
         out += ch;
       }
+    }
+    return out;
+  }
+
+  static std::string unescaped(const std::string& s) {
+    std::string out;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (s[i] == '&') {
+        bool done = false;
+        for (const auto& [ent, ch] :
+             {std::pair<const char*, char>{"&amp;", '&'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&quot;", '"'}})
+          if (s.compare(i, std::char_traits<char>::length(ent), ent) == 0) {
+            out += ch;
+            i += std::char_traits<char>::length(ent) - 1;
+            done = true;
+            break;
+          }
+        if (done) continue;
+      }
+      out += s[i];
+    }
+    return out;
+  }
+
+  /// The DataSets of the existing collection (resume).
+  [[nodiscard]] std::vector<std::pair<double, std::string>> read_entries() const {
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) raise<io_error>(path_.string(), ": cannot open the collection to resume it");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (text.find("</VTKFile>") == std::string::npos)
+      raise<io_error>(path_.string(), ": not a complete VTK collection (no </VTKFile>)");
+    std::vector<std::pair<double, std::string>> out;
+    for (std::size_t at = 0; (at = text.find("<DataSet", at)) != std::string::npos;) {
+      const std::size_t end = text.find("/>", at);
+      if (end == std::string::npos)
+        raise<io_error>(path_.string(), ": DataSet ", out.size(), " is not closed");
+      const std::string tag = text.substr(at, end - at);
+      at = end;
+      auto attr = [&](const std::string& key) {
+        const std::size_t p = tag.find(" " + key + "=\"");
+        const std::size_t b = p + key.size() + 3;
+        const std::size_t q = p == std::string::npos ? p : tag.find('"', b);
+        if (q == std::string::npos)
+          raise<io_error>(path_.string(), ": DataSet ", out.size(), " has no ", key, " attribute");
+        return tag.substr(b, q - b);
+      };
+      const std::string ts = attr("timestep");
+      double t = 0;
+      const auto r = std::from_chars(ts.data(), ts.data() + ts.size(), t);
+      if (r.ec != std::errc() || r.ptr != ts.data() + ts.size() || !std::isfinite(t))
+        raise<io_error>(path_.string(), ": DataSet ", out.size(), " has timestep \"", ts, "\", not a number");
+      out.emplace_back(t, unescaped(attr("file")));
     }
     return out;
   }
