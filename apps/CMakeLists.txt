@@ -33,8 +33,11 @@ if(BUILD_TESTING OR ANYDIM_BUILD_TESTS)
   add_test(NAME cli.list COMMAND ${CMAKE_COMMAND} -DCMD=${_cli}$<SEMICOLON>list -DEXPECT=0 "-DREGEX=toy_ball.*uncoupled"
                                  -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/expect.cmake)
   add_test(NAME cli.sigint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/sigint.sh ${_cli} ${_out}/sigint)
+  # --checkpoint-every / --resume: a resumed toy_ball run equals the straight one bit for bit (results'
+  # state_hash, .pvd, every VTU frame); another scene's or a truncated checkpoint is exit 2
+  add_test(NAME cli.resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.sh ${_cli} ${_out}/resume)
   set_tests_properties(cli.help cli.unknown_flag cli.bad_scene_path cli.bad_out cli.scene_error cli.list cli.sigint
-                       PROPERTIES LABELS cli TIMEOUT 120)
+                       cli.resume PROPERTIES LABELS cli TIMEOUT 120)
 
   # Each scene file: `validate` (every variant), then each variant run --quick with --check (the
   # scene's own checks, with their reasons, are the assertions), output read back by `inspect`.

@@ -2,7 +2,7 @@
 // solids on one mesh, writes ParaView frames and a results file, and checks what the scene must show.
 //
 //   anydim run SCENE [--variant V] [--frames N] [--quick] [--out DIR] [--every K] [--set /ptr=value ...]
-//                    [--check] [--no-frames]
+//                    [--check] [--no-frames] [--checkpoint-every K] [--resume FILE]
 //   anydim validate SCENE [--variant V]     (every variant when none is named)
 //   anydim list                             the shipped scenes with their variants
 //   anydim inspect DIR/<scene>.pvd          read back every frame of a run's output and summarise it
@@ -12,7 +12,16 @@
 //   DIR/<scene>/frame_NNNNN.vtu     binary appended VTU frames (zlib when available): point data
 //                                   velocity, model, rod_radius; cell data dimension, model,
 //                                   material, component, m1 (rod edges' material director)
-//   DIR/results/<scene>.json        flat name -> number (frames, ms_per_frame, newton_per_frame, ...)
+//   DIR/results/<scene>.json        flat name -> number (frames, ms_per_frame, newton_per_frame, ...,
+//                                   state_hash: 48 bits of a hash of the final DOFs' and velocities'
+//                                   bits, equal for two runs only when their final states are)
+//   DIR/checkpoints/<scene>_NNNNN.ckpt   with --checkpoint-every K: the whole state after every K-th
+//                                   frame NNNNN (integrate/checkpoint.hpp; written to .tmp, renamed)
+// --resume FILE continues a run from such a checkpoint (of the same scene, variant and --set values:
+// anything else that changes the model is a bad input, exit 2) to the scene's frame count (or
+// --frames / --quick, counted from frame 0): the frames after it are bit for bit those of the run
+// that wrote it, DIR/<scene>.pvd keeps its entries before the checkpoint's time and lists the
+// resumed frames after them, and results count the frames of both runs.
 // Exit status: 0 success, 1 a failed check (with --check) or a failed step, 2 bad command line or
 // scene (the message names the JSON pointer), 130 interrupted by SIGINT after a complete frame.
 #include <anydim/mesh/io/pvd.hpp>
@@ -26,6 +35,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -106,8 +116,11 @@ void vertex_tags(const SimplicialComplex& c, std::vector<double>& model, std::ve
 
 class FrameOutput {
 public:
-  FrameOutput(const fs::path& out, const SceneSimulation& sim, int every)
-      : dir_(out), every_(every), pvd_(out, sim.spec().name) {
+  /// resumed: continue DIR/<scene>.pvd, keeping its frames before the simulation's time.
+  FrameOutput(const fs::path& out, const SceneSimulation& sim, int every, bool resumed)
+      : dir_(out), every_(every),
+        pvd_(resumed ? PvdWriter(out, sim.spec().name, PvdWriter::Resume{sim.integrator().time()})
+                     : PvdWriter(out, sim.spec().name)) {
     fs::create_directories(out / sim.spec().name);
     const SimplicialComplex& c = sim.spec().mesh();
     vertex_tags(c, model_, radius_);
@@ -193,8 +206,29 @@ std::string clock(double s) {
   return b;
 }
 
+/// Writes DIR/checkpoints/<scene>_NNNNN.ckpt; returns its path, size and the seconds it took.
+struct CheckpointWritten {
+  fs::path path;
+  std::uint64_t bytes = 0;
+  double seconds = 0;
+};
+CheckpointWritten write_checkpoint(const fs::path& out, SceneSimulation& sim) {
+  const fs::path dir = out / "checkpoints";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) raise<io_error>(dir.string(), ": cannot create the checkpoint directory (", ec.message(), ")");
+  char name[32];
+  std::snprintf(name, sizeof name, "_%05d.ckpt", sim.frame());
+  CheckpointWritten w{dir / (sim.spec().name + name)};
+  const auto t0 = std::chrono::steady_clock::now();
+  w.bytes = sim.save_checkpoint(w.path);
+  w.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return w;
+}
+
 int run(const fs::path& file, const std::string& variant, const std::vector<std::string>& sets, int frames,
-        bool quick, const fs::path& out, int every, bool no_frames, bool check) {
+        bool quick, const fs::path& out, int every, bool no_frames, bool check, int checkpoint_every,
+        const std::string& resume) {
   Loaded l = load(file, variant, sets);
   SceneSpec& s = l.spec;
   const int n = frames > 0 ? frames : quick ? s.quick_frames : s.frames;
@@ -208,7 +242,20 @@ int run(const fs::path& file, const std::string& variant, const std::vector<std:
     if (ec || !fs::is_directory(out))
       raise<io_error>("--out: cannot create directory \"", out.string(), "\"");
   }
+  if (checkpoint_every > 0 && out.empty())
+    raise<input_error>("--checkpoint-every: checkpoints go to --out DIR/checkpoints, and --out is empty");
   SceneSimulation sim(s);
+  if (!resume.empty()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.load_checkpoint(resume);
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (sim.frame() > n)
+      raise<input_error>("--resume: the checkpoint is at frame ", sim.frame(), ", past the run's ", n,
+                         " frames");
+    std::printf("resumed from %s at frame %d (t = %g s; %llu bytes read in %.3f ms)\n", resume.c_str(),
+                sim.frame(), sim.integrator().time(), static_cast<unsigned long long>(fs::file_size(resume)),
+                1e3 * sec);
+  }
   std::printf("%zu connections (%d point, %d curve, %d surface), %lld DOFs%s\n",
               sim.connected().connections.connections.size(),
               sim.connected().connections.count(ConnectionType::point),
@@ -216,17 +263,32 @@ int run(const fs::path& file, const std::string& variant, const std::vector<std:
               sim.connected().connections.count(ConnectionType::surface),
               static_cast<long long>(sim.dofs().size()), s.contact ? ", contact on" : "");
   std::optional<FrameOutput> output;
-  if (!no_frames && !out.empty()) output.emplace(out, sim, every >= 0 ? every : s.output.every);
-  if (output) output->write(sim, true);
+  if (!no_frames && !out.empty())
+    output.emplace(out, sim, every >= 0 ? every : s.output.every, !resume.empty());
+  // the first frame: always written on a fresh run; on a resumed one as any other frame (the
+  // collection already lists the earlier ones)
+  if (output) output->write(sim, resume.empty());
   std::signal(SIGINT, on_sigint);
   const bool tty = isatty(fileno(stderr)) != 0;
   const auto t0 = std::chrono::steady_clock::now();
   bool interrupted = false;
-  for (int f = 0; f < n; ++f) {
+  const int first = sim.frame();
+  int checkpoints = 0;
+  CheckpointWritten last_checkpoint;
+  double checkpoint_seconds = 0;
+  for (int f = first; f < n; ++f) {
     const FrameReport r = sim.step_frame();
     if (output) output->write(sim);
+    if (checkpoint_every > 0 && sim.frame() % checkpoint_every == 0) {
+      last_checkpoint = write_checkpoint(out, sim);
+      checkpoint_seconds += last_checkpoint.seconds;
+      ++checkpoints;
+      if (!tty)
+        std::printf("checkpoint %s (%llu bytes, %.3f ms)\n", last_checkpoint.path.string().c_str(),
+                    static_cast<unsigned long long>(last_checkpoint.bytes), 1e3 * last_checkpoint.seconds);
+    }
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double eta = el / (f + 1) * (n - f - 1);
+    const double eta = el / (f + 1 - first) * (n - f - 1);
     if (tty) {
       const int w = 24, done = (f + 1) * w / n;
       std::fprintf(stderr, "\r[%s%s] frame %d/%d  %s  ETA %s  %.1f ms/frame  Newton %d  contact %d   ",
@@ -245,6 +307,10 @@ int run(const fs::path& file, const std::string& variant, const std::vector<std:
   }
   if (tty) std::fprintf(stderr, "\n");
   if (output) output->write(sim, true);
+  if (checkpoints > 0)
+    std::printf("%d checkpoints, %.3f ms each, last %s (%llu bytes)\n", checkpoints,
+                1e3 * checkpoint_seconds / checkpoints, last_checkpoint.path.string().c_str(),
+                static_cast<unsigned long long>(last_checkpoint.bytes));
   const auto checks = sim.check_outcomes();
   const auto res = sim.results();
   std::printf("%d frames, %.3f ms/frame, %.2f Newton iterations/frame, %.1f contact pairs/frame, final "
@@ -375,6 +441,13 @@ int main(int argc, char** argv) {
   r->add_flag("--no-frames", no_frames, "write no VTU frames (results only)");
   r->add_option("--set", sets, "/json/pointer=value override (repeatable)");
   r->add_flag("--check", check, "exit 1 when a check of the scene fails");
+  int checkpoint_every = 0;
+  std::string resume;
+  r->add_option("--checkpoint-every", checkpoint_every,
+                "write DIR/checkpoints/<scene>_NNNNN.ckpt after every K-th frame (0: none)")
+      ->check(CLI::NonNegativeNumber);
+  r->add_option("--resume", resume, "continue from a checkpoint of this scene to its frame count")
+      ->check(CLI::ExistingFile);
   auto* v = app.add_subcommand("validate", "read and check a scene file (every variant)");
   v->add_option("scene", scene, "scene file or shipped scene name")->required();
   v->add_option("--variant", variant, "only this variant");
@@ -395,7 +468,7 @@ int main(int argc, char** argv) {
     if (ins->parsed()) return inspect(pvd);
     const fs::path file = resolve_scene(scene);
     if (v->parsed()) return validate(file, variant);
-    return run(file, variant, sets, frames, quick, out, every, no_frames, check);
+    return run(file, variant, sets, frames, quick, out, every, no_frames, check, checkpoint_every, resume);
   } catch (const scene_error& e) {
     std::fprintf(stderr, "anydim: scene error: %s\n", e.what());
     return 2;
