@@ -2,7 +2,7 @@
 // solids on one mesh, writes ParaView frames and a results file, and checks what the scene must show.
 //
 //   anydim run SCENE [--variant V] [--frames N] [--quick] [--out DIR] [--every K] [--set /ptr=value ...]
-//                    [--check] [--no-frames] [--checkpoint-every K] [--resume FILE]
+//                    [--check] [--no-frames] [--threads N] [--checkpoint-every K] [--resume FILE]
 //   anydim validate SCENE [--variant V]     (every variant when none is named)
 //   anydim list                             the shipped scenes with their variants
 //   anydim inspect DIR/<scene>.pvd          read back every frame of a run's output and summarise it
@@ -30,6 +30,9 @@
 #include <anydim/scene.hpp>
 
 #include <CLI/CLI.hpp>
+#if defined(ANYDIM_HAS_TBB)
+#include <tbb/global_control.h>
+#endif
 
 #include <algorithm>
 #include <chrono>
@@ -181,11 +184,12 @@ private:
 };
 
 void write_results(const fs::path& out, const SceneSimulation& sim, const std::vector<CheckOutcome>& checks,
-                   bool interrupted) {
+                   bool interrupted, bool step_failed = false) {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [k, v] : sim.results())
     j[k] = v;
   j["interrupted"] = interrupted ? 1 : 0;
+  j["failed"] = step_failed ? 1 : 0; // a step failed: the run stopped early
   int failed = 0;
   for (const auto& c : checks)
     failed += c.passed ? 0 : 1;
@@ -276,8 +280,16 @@ int run(const fs::path& file, const std::string& variant, const std::vector<std:
   int checkpoints = 0;
   CheckpointWritten last_checkpoint;
   double checkpoint_seconds = 0;
+  std::string failure; // a step that failed (step_error): the run stops there with complete output
   for (int f = first; f < n; ++f) {
-    const FrameReport r = sim.step_frame();
+    FrameReport r;
+    try {
+      r = sim.step_frame();
+    } catch (const step_error& e) {
+      failure = e.what();
+      std::fprintf(stderr, "%sanydim: frame %d failed: %s\n", tty ? "\n" : "", f + 1, e.what());
+      break;
+    }
     if (output) output->write(sim);
     if (checkpoint_every > 0 && sim.frame() % checkpoint_every == 0) {
       last_checkpoint = write_checkpoint(out, sim);
@@ -327,7 +339,7 @@ int run(const fs::path& file, const std::string& variant, const std::vector<std:
     failed += c.passed ? 0 : 1;
   }
   if (!out.empty()) {
-    write_results(out, sim, checks, interrupted);
+    write_results(out, sim, checks, interrupted, !failure.empty());
     std::printf("wrote %s\n", (out / "results" / (s.name + ".json")).string().c_str());
   }
   for (const auto& [k, x] : res)
@@ -335,6 +347,10 @@ int run(const fs::path& file, const std::string& variant, const std::vector<std:
       std::printf("result %s is not finite\n", k.c_str());
       return 1;
     }
+  if (!failure.empty()) {
+    std::printf("stopped after frame %d: a step failed (output complete up to it)\n", sim.frame());
+    return 1;
+  }
   if (interrupted) {
     std::printf("interrupted after frame %d (output complete)\n", sim.frame());
     return 130;
@@ -448,6 +464,9 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   r->add_option("--resume", resume, "continue from a checkpoint of this scene to its frame count")
       ->check(CLI::ExistingFile);
+  int threads = 0;
+  r->add_option("--threads", threads, "threads of the parallel assembly (default: every core)")
+      ->check(CLI::PositiveNumber);
   auto* v = app.add_subcommand("validate", "read and check a scene file (every variant)");
   v->add_option("scene", scene, "scene file or shipped scene name")->required();
   v->add_option("--variant", variant, "only this variant");
@@ -468,6 +487,11 @@ int main(int argc, char** argv) {
     if (ins->parsed()) return inspect(pvd);
     const fs::path file = resolve_scene(scene);
     if (v->parsed()) return validate(file, variant);
+#if defined(ANYDIM_HAS_TBB)
+    std::optional<tbb::global_control> limit;
+    if (threads > 0)
+      limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+#endif
     return run(file, variant, sets, frames, quick, out, every, no_frames, check, checkpoint_every, resume);
   } catch (const scene_error& e) {
     std::fprintf(stderr, "anydim: scene error: %s\n", e.what());

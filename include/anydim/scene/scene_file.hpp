@@ -90,7 +90,7 @@ struct TwistScript {
 /// What the scene must show: a quantity of a vertex set or of the run, compared at the end of the
 /// run (or over every frame) against bounds; `reason` says why the bound is what it is.
 struct SceneCheck {
-  enum class Quantity { centroid, displacement, extent, minimum, maximum, turn, result };
+  enum class Quantity { centroid, displacement, extent, minimum, maximum, max_speed, turn, result };
   enum class Over { end, all_frames, maximum, minimum }; // all_frames: the worst frame for the bounds
   std::string name, reason;
   Quantity quantity = Quantity::centroid;
@@ -380,13 +380,14 @@ inline SceneCheck read_check(const JsonNode& n, const SceneMeshes& m) {
   SceneCheck c;
   c.name = n["name"].string();
   c.reason = n["reason"].string();
-  const std::string q =
-      n["quantity"].choice({"centroid", "displacement", "extent", "minimum", "maximum", "turn", "result"});
+  const std::string q = n["quantity"].choice(
+      {"centroid", "displacement", "extent", "minimum", "maximum", "max_speed", "turn", "result"});
   c.quantity = q == "centroid"       ? SceneCheck::Quantity::centroid
                : q == "displacement" ? SceneCheck::Quantity::displacement
                : q == "extent"       ? SceneCheck::Quantity::extent
                : q == "minimum"      ? SceneCheck::Quantity::minimum
                : q == "maximum"      ? SceneCheck::Quantity::maximum
+               : q == "max_speed"    ? SceneCheck::Quantity::max_speed
                : q == "turn"         ? SceneCheck::Quantity::turn
                                      : SceneCheck::Quantity::result;
   if ((c.quantity == SceneCheck::Quantity::minimum || c.quantity == SceneCheck::Quantity::maximum) &&
@@ -414,8 +415,10 @@ inline SceneCheck read_check(const JsonNode& n, const SceneMeshes& m) {
     }
   } else {
     c.vertices = read_selections(n["select"], m);
-    const std::string k = n["component"].choice({"x", "y", "z", "norm"});
-    c.component = k == "x" ? 0 : k == "y" ? 1 : k == "z" ? 2 : 3;
+    if (c.quantity != SceneCheck::Quantity::max_speed) {
+      const std::string k = n["component"].choice({"x", "y", "z", "norm"});
+      c.component = k == "x" ? 0 : k == "y" ? 1 : k == "z" ? 2 : 3;
+    }
   }
   if (auto o = n.optional("over")) {
     const std::string w = o->choice({"end", "all_frames", "maximum", "minimum"});

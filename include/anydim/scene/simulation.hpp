@@ -342,6 +342,12 @@ public:
       return comp(hi - lo);
     }
     const bool displacement = c.quantity == SceneCheck::Quantity::displacement;
+    if (c.quantity == SceneCheck::Quantity::max_speed) { // of the integrator's current velocities
+      double v = 0.0;
+      for (int i : c.vertices)
+        v = std::max(v, sim_->velocity().segment<3>(3 * i).norm());
+      return v;
+    }
     if (c.quantity == SceneCheck::Quantity::minimum || c.quantity == SceneCheck::Quantity::maximum) {
       const double sign = c.quantity == SceneCheck::Quantity::minimum ? 1.0 : -1.0;
       double best = std::numeric_limits<double>::infinity();
