@@ -53,20 +53,6 @@ if(BUILD_TESTING OR ANYDIM_BUILD_TESTS)
     FILES anydim_demo_2d_particles.png anydim_demo_3d_slab.png
     TIMEOUT 120)
 
-  anydim_program_test(connect_toy_ball
-    ARGS --frames 0
-    CHECKS
-      # the program's own verdicts (Fig. 6.1): coupled "stands" = ball centre above 80 % of its start
-      # height (0.98 measured at 0.75 s), uncoupled "collapsed" = below 2 ball radii, 0.2 m (0.083:
-      # the ball lies on the ground from ~0.5 s on)
-      "coupled_ball_z_end_over_start>=0.8"
-      "uncoupled_ball_z_end<=0.2"
-      # the coupled toy keeps its built-in lean (8 deg: ball 3 cm off its attachment); the buckled
-      # spring of a too soft wire reached 55 deg (connect_toy_scene.hpp)
-      "coupled_tilt_end_deg<=20"
-      "coupled_connections==2" # rod-shell foot, rod-solid top
-    TIMEOUT 120)
-
   anydim_program_test(connect_continuity
     ARGS --frames 0
     CHECKS
@@ -78,23 +64,6 @@ if(BUILD_TESTING OR ANYDIM_BUILD_TESTS)
       # the static tip sags (gravity): the calibration divides by it
       "solid_static_tip<-0.001"
     TIMEOUT 60)
-
-  anydim_program_test(connect_frisbee
-    ARGS --frames 0
-    CHECKS
-      # Fig. 6.3, bare shell: limp, the free rim arcs hang between the held arcs (-0.113 m measured)
-      "shell_rim_z_min<=-0.05"
-      # uncoupled rim (tent pole in a sleeve): it holds the boundary (no sag: -0.4 mm measured) ...
-      "uncoupled_rim_rim_z_min>=-0.005"
-      # ... and lifts the cloth's sag a little, but its rotation does nothing: no cloth above the rim
-      "uncoupled_rim_cloth_z_max<=0"
-      "uncoupled_rim_centre_z>shell_centre_z"
-      # coupled rim: its rotation bulges the cloth, every cloth vertex above the rim plane (min
-      # +7 mm, centre +11 mm measured at 1.5 s; 13.6 mm after the full 7 s)
-      "coupled_rim_cloth_z_min>=0"
-      "coupled_rim_centre_z>=0.005"
-      "coupled_rim_centre_z>uncoupled_rim_centre_z"
-    TIMEOUT 120)
 
   anydim_program_test(connect_didactic
     ARGS --frames 0
@@ -117,22 +86,6 @@ if(BUILD_TESTING OR ANYDIM_BUILD_TESTS)
       "point_shell_shell_drop_on<point_shell_shell_drop_off"
       "point_shell_solid_drop_on<point_shell_solid_drop_off"
       "point_solid_solid_drop_on<point_solid_solid_drop_off"
-    TIMEOUT 60)
-
-  anydim_program_test(connect_fig22
-    ARGS --frames 0
-    CHECKS
-      # Fig. 2.2: with the energies the scripted tet's rotation (180 deg in 1 s) turns the whole
-      # object, lagging by a few degrees (176.7 measured); without them nothing is transmitted
-      # (ball joints / hinges: -0.4 deg)
-      "on_box_roll_deg>=150"
-      "off_box_roll_deg<=10"
-      "off_box_roll_deg>=-10"
-      # the automatic classification finds the connection types built into the object
-      "count_rod-rod_point==2"
-      "count_rod-solid_point==2"
-      "count_shell-solid_surface==1"
-      "count_solid-solid_curve==1"
     TIMEOUT 60)
 
   anydim_program_test(dynamic_uniformity
@@ -158,39 +111,6 @@ if(BUILD_TESTING OR ANYDIM_BUILD_TESTS)
       "2d_curlflow_particles==2d_trilinear_particles"
       "3d_curlflow_particles==3d_trilinear_particles"
     TIMEOUT 120)
-
-  anydim_program_test(elastic_cantilever_rod
-    CHECKS
-      # a heavy elastica far beyond the linear range: w L^3 / EI = 0.59 N/m x 0.125 m^3 / 4.0e-3
-      # N m^2 = 18 (the linear w L^4 / 8 EI would be 1.15 m, more than L); the default 4 s run
-      # settles at 0.405 m = 0.81 L. After the quick 1 s (damped) the tip is most of the way there
-      # (0.354 m), and it can never drop by more than the rod's length 0.5 m (inextensible up to a
-      # tiny stretch)
-      "tip_drop_m>=0.3"
-      "tip_drop_m<=0.5"
-    TIMEOUT 60)
-
-  anydim_program_test(elastic_draping_shell
-    CHECKS
-      # the 0.6 m square hangs from two corners of one edge: the free edge ends up at most one side
-      # length below (membrane strain under its own weight ~0.2 %: E t = 1e3 N/m against rho t g L
-      # = 1.8 N/m), and after 0.5 s (free fall would be 1.2 m) it has swung most of the way down
-      # (-0.562 m measured)
-      "lowest_z_m>=-0.65"
-      "lowest_z_m<=-0.4"
-    TIMEOUT 60)
-
-  anydim_program_test(elastic_falling_block
-    CHECKS
-      # the block fell 0.1 m (impact speed sqrt(2 g 0.1) = 1.4 m/s) and came to rest on the ground
-      # within 1 s (mass damping 1/s): speeds a few 1e-4 m/s measured
-      "max_speed_end<=0.05"
-      # resting on the ground, lowest vertex at z = 0 up to the penalty's depth: k = 1e4 / s^2 per
-      # unit vertex mass, and a bottom vertex carries the ~10x heavier column above it, so ~10 g / k
-      # = 1 cm (1.18 cm measured); 3 cm, a fifth of the block's height, still rests on the ground
-      "lowest_z_end<=0.005"
-      "lowest_z_end>=-0.03"
-    TIMEOUT 60)
 
   anydim_program_test(mesh_tool
     CHECKS

@@ -12,6 +12,10 @@
 // the pure solid's, relative to its largest deflection (target: within 5 %).
 //
 //   ./examples/connect_continuity [--out DIR] [--quick] [--frames N]
+// Why C++ and not only a scene file: this program computes the calibration (two static solves) and
+// compares whole tip trajectories across the four models. scenes/continuity.json runs the same four
+// plates from the file, with the calibrated bending scale as a number and the solid's trajectory as
+// per-frame bands.
 #include "connect_common.hpp"
 
 #include <algorithm>

@@ -10,6 +10,8 @@
 // results/connect_didactic.json.
 //
 //   ./examples/connect_didactic [--out DIR] [--quick] [--frames N]
+// Why C++ and not scene files: the 12 scenes are one parametric family (held part, hanging part,
+// shared simplex) generated in a loop, each run twice; as files they would be 12 near-copies.
 #include "connect_common.hpp"
 
 #include <functional>

@@ -1,6 +1,6 @@
 #pragma once
-// The toy ball of thesis Fig. 6.1 as a reusable scene (examples/connect_toy_ball.cpp and the test
-// tests/connect/test_toy_ball.cpp): a rod (helical spring, DER), a shell (disk platform resting on
+// The toy ball of thesis Fig. 6.1 in C++ for the test tests/connect/test_toy_ball.cpp (the runnable
+// scene is scenes/toy_ball.json): a rod (helical spring, DER), a shell (disk platform resting on
 // the ground) and a solid (tet ball) on ONE mesh, point-connected at the spring's foot (rod-shell)
 // and top (rod-solid) by the automatic classification.
 //

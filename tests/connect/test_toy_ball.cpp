@@ -1,5 +1,5 @@
 // The toy ball of thesis Fig. 6.1 on a coarse mesh (examples/connect_toy_scene.hpp, the scene of
-// examples/connect_toy_ball): with the point-connection energies the toy stands on its platform,
+// scenes/toy_ball.json): with the point-connection energies the toy stands on its platform,
 // without them (ball joints at the spring's foot and top) the ball collapses to the ground.
 #include "../../examples/connect_toy_scene.hpp"
 
