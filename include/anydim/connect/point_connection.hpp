@@ -195,22 +195,10 @@ public:
   /// Checkpoint state: each stencil's tracked twist angle delta_old (what end_step updates), one double per
   /// stencil.
   [[nodiscard]] std::size_t state_size() const { return stencils_.size(); }
-  void save_state(std::span<double> out) const {
-    check_state_size(out.size());
-    for (std::size_t i = 0; i < stencils_.size(); ++i)
-      out[i] = stencils_[i].previous;
-  }
-  void load_state(std::span<const double> in) {
-    check_state_size(in.size());
-    for (std::size_t i = 0; i < stencils_.size(); ++i)
-      stencils_[i].previous = in[i];
-  }
+  void save_state(std::span<double> out) const { detail::save_previous(stencils_, out, "PointConnection"); }
+  void load_state(std::span<const double> in) { detail::load_previous(stencils_, in, "PointConnection"); }
 
 private:
-  void check_state_size(std::size_t n) const {
-    if (n != stencils_.size())
-      raise<input_error>("PointConnection: state of ", n, " doubles for ", stencils_.size(), " stencils");
-  }
   static detail::PointFrameEnergy<Policy> energy_of(const Stencil& st) {
     return {st.twist_stiffness, st.bending_stiffness, st.rest_twist, st.previous, st.rest_axis};
   }

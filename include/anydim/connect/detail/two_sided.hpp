@@ -23,6 +23,7 @@
 #include <array>
 #include <cstddef>
 #include <Eigen/Core>
+#include <span>
 
 namespace anydim::detail {
 
@@ -208,5 +209,23 @@ struct TwoSided {
     return std::isfinite(out.value) && out.gradient.allFinite() && out.hessian.allFinite();
   }
 };
+
+/// The cross-step state of a connection term: each stencil's tracked angle `previous` (delta_old,
+/// updated in end_step), saved and loaded as one double per stencil (elastic/energy_concepts.hpp's
+/// StatefulEnergyTerm).
+template <class Stencils>
+void save_previous(const Stencils& st, std::span<double> out, const char* term) {
+  if (out.size() != st.size())
+    raise<input_error>(term, ": state of ", out.size(), " doubles for ", st.size(), " stencils");
+  for (std::size_t i = 0; i < st.size(); ++i)
+    out[i] = st[i].previous;
+}
+template <class Stencils>
+void load_previous(Stencils& st, std::span<const double> in, const char* term) {
+  if (in.size() != st.size())
+    raise<input_error>(term, ": state of ", in.size(), " doubles for ", st.size(), " stencils");
+  for (std::size_t i = 0; i < st.size(); ++i)
+    st[i].previous = in[i];
+}
 
 } // namespace anydim::detail

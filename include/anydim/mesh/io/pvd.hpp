@@ -48,12 +48,7 @@ class PvdWriter {
 public:
   PvdWriter(const std::filesystem::path& dir, const std::string& name)
       : path_(dir / (name + ".pvd")), tmp_(dir / (name + ".pvd.tmp")) {
-    if (name.empty() || name.find('/') != std::string::npos)
-      raise<io_error>(path_.string(), ": PvdWriter: the collection name '", name,
-                      "' must be a plain file name");
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) raise<io_error>(dir.string(), ": cannot create the directory (", ec.message(), ")");
+    prepare(dir, name);
     write();
   }
 
@@ -63,12 +58,8 @@ public:
   };
   PvdWriter(const std::filesystem::path& dir, const std::string& name, Resume resume)
       : path_(dir / (name + ".pvd")), tmp_(dir / (name + ".pvd.tmp")) {
-    if (name.empty() || name.find('/') != std::string::npos)
-      raise<io_error>(path_.string(), ": PvdWriter: the collection name '", name,
-                      "' must be a plain file name");
+    prepare(dir, name);
     std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) raise<io_error>(dir.string(), ": cannot create the directory (", ec.message(), ")");
     if (std::filesystem::exists(path_, ec))
       for (auto& e : read_entries())
         if (e.first < resume.before) entries_.push_back(std::move(e));
@@ -96,6 +87,15 @@ public:
   [[nodiscard]] const std::vector<std::pair<double, std::string>>& entries() const { return entries_; }
 
 private:
+  /// Checks the collection name and creates its directory.
+  void prepare(const std::filesystem::path& dir, const std::string& name) const {
+    if (name.empty() || name.find('/') != std::string::npos)
+      raise<io_error>(path_.string(), ": PvdWriter: the collection name '", name,
+                      "' must be a plain file name");
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) raise<io_error>(dir.string(), ": cannot create the directory (", ec.message(), ")");
+  }
   static std::string shortest(double t) {
     char buf[32];
     const auto r = std::to_chars(buf, buf + sizeof buf, t);

@@ -69,24 +69,10 @@
 
 namespace anydim {
 
-/// A per-cell field: `components` values per cell, cell-major, in the order of vtu_cells. (Not
-/// "CellField": that is the grid module's cell-centred Form, grid/mac.hpp.)
-struct VtuCellField {
-  std::string name;
-  int components = 1;
-  std::vector<double> values;
-
-  static VtuCellField scalar(std::string n, std::span<const double> v) {
-    return {std::move(n), 1, {v.begin(), v.end()}};
-  }
-  static VtuCellField vector(std::string n, std::span<const Vec3> v) {
-    VtuCellField f{std::move(n), 3, {}};
-    f.values.reserve(3 * v.size());
-    for (const auto& x : v)
-      f.values.insert(f.values.end(), {x[0], x[1], x[2]});
-    return f;
-  }
-};
+/// A per-cell field: `components` values per cell, cell-major, in the order of vtu_cells -- the
+/// same shape as a per-vertex field (vtu.hpp's VertexField, scalar / vector). (Not "CellField": that
+/// is the grid module's cell-centred Form, grid/mac.hpp.)
+using VtuCellField = VertexField;
 
 /// How write_vtu_appended stores the arrays.
 struct VtuEncoding {
