@@ -212,3 +212,8 @@ if(BUILD_TESTING OR ANYDIM_BUILD_TESTS)
       "projection_iterations_per_step_*<=30" # MGPCG, 11 measured
     TIMEOUT 180)
 endif()
+
+# bench_scenes reads the shipped scene files
+if(TARGET bench_scenes)
+  target_compile_definitions(bench_scenes PRIVATE ANYDIM_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+endif()
