@@ -4,6 +4,7 @@
 set -u
 anydim=$1 out=$2
 rm -rf "$out"
+mkdir -p "$(dirname "$out")"
 "$anydim" run toy_ball --frames 100000 --every 1 --out "$out" >"$out.log" 2>&1 &
 pid=$!
 started=0

@@ -59,6 +59,8 @@ static_assert(!AnglePolicy<NamelessPolicy>);
 static_assert(SteppedEnergyTerm<PointConnection<RodVertexSide, ShellInteriorSide>>);
 static_assert(SteppedEnergyTerm<PointConnection<SolidTetSide, SolidTetSide, IncrementalII>>);
 static_assert(SteppedEnergyTerm<CurveConnection<RodEdgeSide, SurfaceEdgeSide, DirectAngle>>);
+static_assert(StatefulEnergyTerm<PointConnection<RodVertexSide, ShellInteriorSide>>);
+static_assert(StatefulEnergyTerm<CurveConnection<RodEdgeSide, SurfaceEdgeSide, DirectAngle>>);
 static_assert(uses_rod_frames<PointConnection<RodVertexSide, SolidTetSide>>());
 static_assert(!uses_rod_frames<PointConnection<ShellBoundarySide, SolidTetSide>>());
 static_assert(PointConnection<RodVertexSide, RodVertexSide>::stencil_dofs == 3 * 3 + 2);

@@ -14,6 +14,9 @@ static_assert(EnergyTerm<SimplexEnergy<1, RodStretch>> && EnergyTerm<SimplexEner
 static_assert(EnergyTerm<SimplexEnergy<3, StVK<3>>> && EnergyTerm<SimplexEnergy<3, StableNeoHookean<3>>>);
 static_assert(EnergyTerm<HingeBending> && EnergyTerm<DiscreteElasticRod>);
 static_assert(SteppedEnergyTerm<DiscreteElasticRod> && !SteppedEnergyTerm<HingeBending>);
+// checkpointable cross-step state (integrate/checkpoint.hpp): the rod saves its reference twists; a
+// hinge has none
+static_assert(StatefulEnergyTerm<DiscreteElasticRod> && !StatefulEnergyTerm<HingeBending>);
 static_assert(uses_rod_frames<DiscreteElasticRod>() && !uses_rod_frames<HingeBending>());
 
 struct PointSpring { // a user term: one zero-length spring per stencil
