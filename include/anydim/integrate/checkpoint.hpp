@@ -134,11 +134,13 @@ struct CheckpointReader {
   }
   void get_doubles(std::span<double> out) {
     need(out.size_bytes());
+    if (out.empty()) return; // an empty span's data() may be null: memcpy must not see it
     std::memcpy(out.data(), bytes->data() + at, out.size_bytes());
     at += out.size_bytes();
   }
   void get_words(std::span<std::uint64_t> out) {
     need(out.size_bytes());
+    if (out.empty()) return; // an empty span's data() may be null: memcpy must not see it
     std::memcpy(out.data(), bytes->data() + at, out.size_bytes());
     at += out.size_bytes();
   }
