@@ -4,8 +4,8 @@
 // 2.8 GHz Core i7). Printed per scene and variant: our counts, total time, ms/frame, the thesis's
 // ms/frame and the ratio, Newton iterations per frame, contact pairs and the contact stage's share of
 // the step time, and whether the scene's own checks passed. Each Table 6.1 row runs twice, as shipped
-// and with contact forced on (thickness 1 mm, self contact, friction 0.1, initial proximity
-// ignored) where the file has none, so that the contact cost is in the same run.
+// and with contact forced on (thickness 1 mm, self contact, friction 0.1, initial intersections and
+// proximity ignored) where the file has none, so that the contact cost is in the same run.
 //
 //   ./bench/bench_scenes [--quick] [--out DIR] [--only NAME]
 // results/bench_scenes.json: <scene>[_<variant>]_{ms_per_frame, newton_per_frame, ratio, ...}.
@@ -71,7 +71,8 @@ Run run_scene(const std::filesystem::path& file, const std::string& variant, boo
       j["contact"] = {{"thickness", 1e-3},
                       {"friction", 0.1},
                       {"self_contact", true},
-                      {"ignore_initial_intersections", true}};
+                      {"ignore_initial_intersections", true},
+                      {"ignore_initial_proximity", true}};
     const SceneSpec s = read_scene(j, file.parent_path());
     SceneSimulation sim(s);
     const int n = quick ? s.quick_frames : s.frames;

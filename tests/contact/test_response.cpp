@@ -427,6 +427,37 @@ TEST_CASE("per-component friction: a pair uses min(mu_a, mu_b) (proximity on an 
   CHECK(stuck.norm() < 1e-12);
 }
 
+TEST_CASE("ignore_initial_proximity: parts built touching are not pushed apart") {
+  // A held triangle and a vertical rod standing 0.5 mm above it (thickness 1 mm): at rest the
+  // proximity stage repels the rod's foot at every step (the energy this adds drove a connected toy
+  // ball from 1.3 J to 19 J in 200 frames); with ignore_initial_proximity the pairs closer than the
+  // thickness at the first call are excluded for good and the velocities stay exactly zero.
+  const std::vector<Vec3> x{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2, 0.2, 5e-4}, {0.2, 0.2, 0.05}};
+  const std::vector<std::array<int, 3>> tris{{0, 1, 2}};
+  const std::vector<std::array<int, 2>> rods{{3, 4}};
+  const std::vector<double> radii{0.0};
+  Eigen::VectorXd q(15), v = Eigen::VectorXd::Zero(15);
+  for (int i = 0; i < 5; ++i)
+    q.segment<3>(3 * i) = x[static_cast<std::size_t>(i)];
+  std::vector<char> fixed(15, 0);
+  for (int c = 0; c < 9; ++c)
+    fixed[static_cast<std::size_t>(c)] = 1; // the triangle is held
+  ContactOptions o;
+  o.thickness = 1e-3;
+  Eigen::VectorXd v0 = v;
+  (void)make_contact(make_primitives(5, tris, rods, radii), Eigen::VectorXd::Ones(15), o)
+      ->apply(q, v0, fixed, 0.01);
+  CHECK(v0[3 * 3 + 2] > 0); // repelled at rest without the option
+  o.ignore_initial_proximity = true;
+  auto stage = make_contact(make_primitives(5, tris, rods, radii), Eigen::VectorXd::Ones(15), o);
+  Eigen::VectorXd v1 = v;
+  (void)stage->apply(q, v1, fixed, 0.01);
+  CHECK(v1.norm() == 0.0); // no impulse on anything (exact: nothing was touched)
+  CHECK(!stage->skipped().point_triangle.empty());
+  (void)stage->apply(q, v1, fixed, 0.01); // and at the next step
+  CHECK(v1.norm() == 0.0);
+}
+
 #if defined(ANYDIM_HAS_CGAL)
 
 TEST_CASE("an intersecting start state raises input_error naming the pair, unless ignored") {

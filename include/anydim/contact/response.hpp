@@ -115,6 +115,10 @@ struct ContactOptions {
   double repulsion_stiffness = 1e4; ///< k [1/s^2] of the proximity spring, >= 0 (0: inelastic only)
   bool check_initial_intersections = true;   ///< first call: intersecting start raises input_error (CGAL)
   bool ignore_initial_intersections = false; ///< instead: exclude the intersecting pairs for good
+  /// Exclude for good every pair closer than its thickness (+ radii) at the first call: parts built
+  /// touching (the primitives around a welded connection that share no vertex, a rod lying on a
+  /// shell) are not pushed apart by the proximity stage at every step, which adds energy.
+  bool ignore_initial_proximity = false;
 };
 
 inline void check_contact_options(const ContactOptions& o) {
@@ -338,6 +342,29 @@ inline int proximity_stage(const Primitives& P, const ContactOptions& o, const P
   for (const auto& [a, b] : C.edge_edge)
     one(true, a, b);
   return close;
+}
+
+/// Adds every candidate pair closer than its thickness (+ radii) at x to skip; returns how many
+/// (ContactOptions::ignore_initial_proximity).
+inline int exclude_proximity(const Primitives& P, std::span<const Vec3> x, const PairRules& pr,
+                             const CollisionFilter& f, PairSkip& skip) {
+  const Candidates C = candidate_pairs(P, x, x, pr.max_thickness, f, pr.broad_phase);
+  int n = 0;
+  auto one = [&](bool ee, int i, int j) {
+    const auto vid = pair_vertices(P, ee, i, j);
+    const Closest c = closest(ee, gather(vid, x));
+    if (!c.ok || c.d >= pr.pair_thickness(ee, i, j) + pair_radius(P, ee, i, j)) return;
+    if (ee)
+      skip.edge_edge.insert(PairSkip::key(std::min(i, j), std::max(i, j)));
+    else
+      skip.point_triangle.insert(PairSkip::key(i, j));
+    ++n;
+  };
+  for (const auto& [p, t] : C.point_triangle)
+    one(false, p, t);
+  for (const auto& [a, b] : C.edge_edge)
+    one(true, a, b);
+  return n;
 }
 
 struct CcdHit {
@@ -701,6 +728,8 @@ public:
                              " (ContactOptions::ignore_initial_intersections excludes such pairs)");
       }
 #endif
+      if (o_.ignore_initial_proximity)
+        (void)detail::exclude_proximity(P_, x0, detail::PairRules(P_, o_), f, skip_);
       checked_ = true;
     }
     ContactReport rep = resolve_contacts(P_, o_, x0, vel, w, h, skip_);

@@ -353,6 +353,7 @@ inline void read_contact(const JsonNode& root, SceneSpec& s) {
   if (auto v = c->optional("repulsion_stiffness")) o.repulsion_stiffness = v->non_negative();
   if (auto v = c->optional("ccd_iterations")) o.ccd_iterations = v->integer(0, 1000);
   if (auto v = c->optional("ignore_initial_intersections")) o.ignore_initial_intersections = v->boolean();
+  if (auto v = c->optional("ignore_initial_proximity")) o.ignore_initial_proximity = v->boolean();
   if (auto v = c->optional("count_intersections")) s.count_intersections = v->boolean();
   if (auto ex = c->optional("exclude")) { // pairs of mesh names whose contact components never collide
     const auto comp = contact::primitives_from_complex(s.meshes.mesh);
