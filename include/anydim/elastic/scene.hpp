@@ -45,6 +45,7 @@ struct ShellMaterial {
   double thickness = 1e-3;
   double density = 1000.0;    // kg / m^3
   double bending_scale = 1.0; // c in k_e = c D |e|^2 / A_e (hinge.hpp)
+  bool tension_field = false; // relaxed membrane: no compressive stress (StVK<2>, density.hpp)
 };
 
 struct SolidMaterial {
@@ -141,7 +142,13 @@ D rod_density_from(const RodStiffness& s) {
 }
 template <class D>
 D shell_density_from(const ShellMaterial& m) {
-  return D::membrane(m.young, m.poisson, m.thickness);
+  if constexpr (requires { D::membrane(m.young, m.poisson, m.thickness, m.tension_field); }) {
+    return D::membrane(m.young, m.poisson, m.thickness, m.tension_field);
+  } else {
+    if (m.tension_field)
+      raise<input_error>("ShellMaterial: tension_field needs a shell density with a relaxed form (StVK<2>)");
+    return D::membrane(m.young, m.poisson, m.thickness);
+  }
 }
 template <class D>
 D solid_density_from(const SolidMaterial& m) {
