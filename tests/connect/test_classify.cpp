@@ -3,6 +3,8 @@
 // description of the connection list.
 #include "support.hpp"
 
+#include <set>
+
 #include <anydim/connect.hpp>
 #include <anydim/connect/classify_json.hpp> // to_json / apply_settings (not in the umbrella)
 #include <anydim/precompiled/elastic.hpp>   // extern instantiations when anydim::precompiled is linked
@@ -67,6 +69,44 @@ TEST_CASE("rod-rod junctions of any valence are stacked pairwise (a star of n - 
   CHECK(classify_connections(c).count(ConnectionType::point, "rod-rod") == 1);
   SimplicialComplex same = rod({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}});
   CHECK(classify_connections(same).connections.empty());
+}
+
+// The umbrella's triple joint: a rib embedded in the canopy along an interior edge line, and a
+// stretcher from the rib's middle vertex down to a runner (off the canopy).
+TEST_CASE("rod junctions on a host: through the host (thesis star) or directly (RodJunctions::direct)") {
+  auto c = make_rectangle_shell(1, 1, 4, 4, gen("shell"));
+  tag_rod_along(c, {{0, 0.5, 0}, {0.25, 0.5, 0}, {0.5, 0.5, 0}, {0.75, 0.5, 0}, {1, 0.5, 0}}); // rib
+  merge_into(c, rod({{0.5, 0.5, 0}, {0.5, 0.5, -0.4}}), 1e-9);                                 // stretcher
+  merge_into(c, rod({{0.25, 0.25, 0}, {0.25, 0.25, 0.3}}), 1e-9); // a lone rod on the shell: unchanged
+  const int joint = [&] {
+    for (int v = 0; v < c.vertex_count(); ++v)
+      if ((c.position(v) - Vec3(0.5, 0.5, 0)).norm() < 1e-12) return v;
+    return -1;
+  }();
+  // components: the shell, the two rib pieces (split at the valence-3 joint), stretcher, lone rod
+  const auto hub = classify_connections(c);
+  REQUIRE(hub.components.list.size() == 5);
+  CHECK(hub.count(ConnectionType::curve, "rod-shell") == 2);
+  CHECK(hub.count(ConnectionType::point, "rod-shell") == 2); // stretcher and lone rod to the shell
+  CHECK(hub.count(ConnectionType::point, "rod-rod") == 0);   // the rib pieces meet through the cloth only
+  const auto direct = classify_connections(c, {RodJunctions::direct});
+  CHECK(direct.count(ConnectionType::curve, "rod-shell") == 2);
+  CHECK(direct.count(ConnectionType::point, "rod-shell") == 1); // the lone rod, as before
+  CHECK(direct.count(ConnectionType::point, "rod-rod") == 2);   // rib-rib and rib-stretcher
+  std::set<int> joined;
+  for (const auto& cn : direct.connections)
+    if (cn.type == ConnectionType::point && direct.pair_name(cn) == "rod-rod") {
+      CHECK(cn.vertices == std::vector<int>{joint});
+      CHECK(cn.components[0] == 1); // hub: the lowest-numbered rod (a rib piece; the shell is 0)
+      joined.insert(cn.components[1]);
+    }
+  CHECK(joined == std::set<int>{2, 3}); // the other rib piece and the stretcher
+  // only rods (no host): the same star either way
+  SimplicialComplex star;
+  for (int k = 0; k < 3; ++k)
+    merge_into(star, rod({Vec3::Zero(), Vec3(std::cos(2.0 * k), std::sin(2.0 * k), 0)}), 1e-9);
+  CHECK(classify_connections(star, {RodJunctions::direct}).connections.size() ==
+        classify_connections(star).connections.size());
 }
 
 TEST_CASE("curve connections: rod along a shell boundary and through its interior") {

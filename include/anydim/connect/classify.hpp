@@ -21,6 +21,12 @@
 // components are grouped (those already joined through a higher shared simplex form one group), and
 // the group of the hub -- the highest-dimensional, then lowest-numbered component -- is connected
 // pairwise to every other group (a star: n groups, n - 1 connections).
+// Rod junctions on a host (ClassifyOptions::rod_junctions): by the star rule, rods that meet at a
+// vertex of a shell or solid they are embedded in join only through it (RodJunctions::through_host, the
+// default), so two pieces of one rib split by a stretcher's joint are hinged by the cloth alone. With
+// RodJunctions::direct the rods at a vertex are also stacked among themselves (a rod-rod star, hub the
+// lowest-numbered rod) and count as one group in the vertex's star: an umbrella's rib stays one
+// bending-stiff member through the triple joint while it stays embedded in the canopy.
 //
 // Settings. Each connection carries ConnectionSettings (stiffnesses, rest angle, disabled modes,
 // hard); unset values take the builder's defaults. connect/classify_json.hpp converts the list to and
@@ -32,6 +38,7 @@
 
 #include <algorithm>
 #include <array>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <set>
@@ -71,6 +78,13 @@ struct MeshComponent {
   Model model = Model::Rod;
   std::vector<int> simplices; // ids of its tagged K-simplices (K = model dimension), ascending
   int material = -1;          // material of its first simplex
+};
+
+/// How rods that meet at a vertex shared with a higher-dimensional host are connected (header comment).
+enum class RodJunctions { through_host, direct };
+
+struct ClassifyOptions {
+  RodJunctions rod_junctions = RodJunctions::through_host;
 };
 
 /// Components of every model and the component of every tagged simplex.
@@ -317,7 +331,7 @@ split_curves(const SimplicialComplex& c, const std::vector<int>& edges) {
 } // namespace detail
 
 /// Classifies every connection of the tagged mesh c (header comment).
-inline ConnectionList classify_connections(const SimplicialComplex& c) {
+inline ConnectionList classify_connections(const SimplicialComplex& c, const ClassifyOptions& options = {}) {
   ConnectionList out;
   out.components = detail::mesh_components(c);
   const MeshComponents& mc = out.components;
@@ -359,6 +373,19 @@ inline ConnectionList classify_connections(const SimplicialComplex& c) {
       }
       return false;
     };
+    auto rod = [&](int a) { return mc.model(a) == Model::Rod; };
+    if (options.rod_junctions == RodJunctions::direct) {
+      std::vector<int> rods;
+      std::copy_if(at.begin(), at.end(), std::back_inserter(rods), rod);
+      if (rods.size() >= 2 && rods.size() < at.size()) { // rods on a host: their own star first
+        for (const auto& p : detail::star_pairs(mc, rods, [](int, int) { return false; }))
+          points.emplace_back(p, v);
+        for (const auto& p :
+             detail::star_pairs(mc, at, [&](int a, int b) { return share_edge(a, b) || (rod(a) && rod(b)); }))
+          points.emplace_back(p, v);
+        continue;
+      }
+    }
     for (const auto& p : detail::star_pairs(mc, at, share_edge))
       points.emplace_back(p, v);
   }
