@@ -118,7 +118,7 @@ TEST_CASE("manifold_face_pairs: hinge wings (K = 2) and shared rod vertices (K =
   CHECK(pairs[0].local == std::array<int, 2>{1, 0}); // head of edge 0, tail of edge 1
 }
 
-TEST_CASE("disk, rectangle and cylinder shells: counts, boundaries, orientation, quality") {
+TEST_CASE("disk, polygon, rectangle and cylinder shells: counts, boundaries, orientation, quality") {
   const auto disk = make_disk_shell(0.5, 16); // thesis frisbee: 289 vertices, 512 faces, 64 rim edges
   CHECK(disk.vertex_count() == 289);
   CHECK(disk.count<2>() == 512);
@@ -133,6 +133,31 @@ TEST_CASE("disk, rectangle and cylinder shells: counts, boundaries, orientation,
     for (int v : disk.simplex<1>(e))
       CHECK(disk.position(v).norm() == doctest::Approx(0.5).epsilon(1e-14));
   }
+
+  // the umbrella canopy: hexagon of 32 rows, thesis Table 6.1's 6144 faces
+  const auto hex = make_polygon_shell(0.5, 6, 32);
+  CHECK(hex.vertex_count() == 1 + 6 * 32 * 33 / 2);
+  CHECK(hex.count<2>() == 6144);
+  CHECK(boundary_faces<2>(hex).size() == 6 * 32);
+  CHECK(euler_characteristic(hex) == 1);
+  CHECK(consistently_oriented<2>(hex));
+  for (int t = 0; t < hex.count<2>(); ++t) {
+    const auto E = hex.rest_edges<2>(t);
+    CHECK(E.col(0).cross(E.col(1)).z() > 0);
+    CHECK(simplex_quality<2>(hex, t) > 0.3);
+  }
+  for (int s = 0; s < 6; ++s) { // a rib line: n edges from the centre to corner s, on its ray
+    const Vec3 c(0.5 * std::cos(std::numbers::pi * s / 3), 0.5 * std::sin(std::numbers::pi * s / 3), 0);
+    int on_ray = 0;
+    for (int e = 0; e < hex.count<1>(); ++e) {
+      const auto v = hex.simplex<1>(e);
+      const Vec3 a = hex.position(v[0]), b = hex.position(v[1]);
+      if (a.cross(c).norm() < 1e-12 && b.cross(c).norm() < 1e-12 && a.dot(c) >= 0 && b.dot(c) >= 0) ++on_ray;
+    }
+    CHECK(on_ray == 32);
+  }
+  CHECK_THROWS_AS(make_polygon_shell(0.5, 2, 4), input_error);
+  CHECK_THROWS_AS(make_polygon_shell(0.5, 6, 0), input_error);
 
   const auto rect = make_rectangle_shell(2, 1, 4, 3);
   CHECK(rect.vertex_count() == 20);

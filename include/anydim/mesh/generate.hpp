@@ -1,11 +1,11 @@
 #pragma once
 // Procedural meshes for the scenes of thesis ch. 6: rods (polyline, helix, circle), shells (rectangle,
-// disk, cylinder, sphere) and solids (box tet grid). Each returns a SimplicialComplex whose top
+// disk, polygon, cylinder, sphere) and solids (box tet grid). Each returns a SimplicialComplex whose top
 // simplices are tagged with material 0 = the given Material (pass tag = false for an untagged mesh).
 // Combine them with merge.hpp (conforming unions) and tag lower-dimensional faces afterwards
 // (rods along shell edges, shells on tet faces) to build non-manifold scenes.
 //
-// Orientation: shells are consistently oriented with normals along +z (rectangle, disk), outward
+// Orientation: shells are consistently oriented with normals along +z (rectangle, disk, polygon), outward
 // (cylinder, sphere); tets are positively oriented (det[x1-x0, x2-x0, x3-x0] > 0).
 #include <anydim/mesh/simplicial_complex.hpp>
 
@@ -130,6 +130,44 @@ inline SimplicialComplex make_disk_shell(double radius, int n, const GenerateOpt
   };
   auto diag = [&](int i, int j) { return (2 * i + 1 - n) * (2 * j + 1 - n) > 0; }; // quadrants I, III
   return detail::grid_shell(n, n, false, map, diag, o);
+}
+
+/// Regular polygon with `sides` corners at the given radius in the z = 0 plane (normals +z), the
+/// corners at angles 2 pi s / sides: a fan of `sides` triangles (centre, corner s, corner s + 1), each
+/// split into n^2 triangles by n rows parallel to its rim, so that the centre-to-corner lines are edge
+/// lines (an umbrella canopy's rib lines). 1 + sides n (n + 1) / 2 vertices, sides n^2 triangles,
+/// sides n rim edges: sides = 6, n = 32 is the thesis's umbrella (3169 vertices, 6144 triangles).
+inline SimplicialComplex make_polygon_shell(double radius, int sides, int n, const GenerateOptions& o = {}) {
+  detail::require_count(sides, 3, "sides", "make_polygon_shell");
+  detail::require_count(n, 1, "n", "make_polygon_shell");
+  auto c = detail::start_mesh(o);
+  auto corner = [&](int s) {
+    const double t = 2 * std::numbers::pi * (s % sides) / sides;
+    return Vec3(radius * std::cos(t), radius * std::sin(t), 0.0);
+  };
+  // vertex (s, i, j), 0 <= j <= i <= n: row i of sector s, j steps from corner s towards corner s + 1;
+  // j = i is vertex (s + 1, i, 0), i = 0 the centre
+  const int per_sector = n * (n + 1) / 2;
+  auto id = [&](int s, int i, int j) {
+    if (i == 0) return 0;
+    if (j == i) {
+      s = (s + 1) % sides;
+      j = 0;
+    }
+    return 1 + s * per_sector + i * (i - 1) / 2 + j;
+  };
+  c.add_vertex(Vec3::Zero());
+  for (int s = 0; s < sides; ++s)
+    for (int i = 1; i <= n; ++i)
+      for (int j = 0; j < i; ++j)
+        c.add_vertex((static_cast<double>(i - j) * corner(s) + static_cast<double>(j) * corner(s + 1)) / n);
+  for (int s = 0; s < sides; ++s)
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j <= i; ++j) {
+        detail::add_tagged<2>(c, {id(s, i, j), id(s, i + 1, j), id(s, i + 1, j + 1)}, o);
+        if (j < i) detail::add_tagged<2>(c, {id(s, i, j), id(s, i + 1, j + 1), id(s, i, j + 1)}, o);
+      }
+  return c;
 }
 
 /// Open cylinder of the given radius about the z axis, z in [0, height], n_around x n_along cells;
