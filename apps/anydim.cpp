@@ -3,7 +3,7 @@
 //
 //   anydim run SCENE [--variant V] [--frames N] [--quick] [--out DIR] [--every K] [--set /ptr=value ...]
 //                    [--check] [--no-frames] [--threads N] [--checkpoint-every K] [--resume FILE]
-//   anydim validate SCENE [--variant V]     (every variant when none is named)
+//   anydim validate SCENE [--variant V] [--connections]  (every variant when none is named)
 //   anydim list                             the shipped scenes with their variants
 //   anydim inspect DIR/<scene>.pvd          read back every frame of a run's output and summarise it
 //
@@ -358,7 +358,17 @@ int run(const fs::path& file, const std::string& variant, const std::vector<std:
   return check && failed > 0 ? 1 : 0;
 }
 
-int validate(const fs::path& file, const std::string& variant) {
+/// One line per connection: what an override's `id` matches (docs/scene_format.md "Connections").
+void print_connections(const SceneSpec& s) {
+  for (const Connection& c : s.connections.connections) {
+    const Vec3 x = s.mesh().position(c.vertices.front());
+    std::printf("  %3d %-7s %-12s components %d, %d  %zu vertices, first %d at (%.4g, %.4g, %.4g)\n", c.id,
+                connection_type_name(c.type), s.connections.pair_name(c).c_str(), c.components[0],
+                c.components[1], c.vertices.size(), c.vertices.front(), x.x(), x.y(), x.z());
+  }
+}
+
+int validate(const fs::path& file, const std::string& variant, bool connections) {
   const nlohmann::json base = parse_json_file(file.string());
   std::vector<std::string> variants{""};
   if (variant.empty())
@@ -374,6 +384,7 @@ int validate(const fs::path& file, const std::string& variant) {
         "%s: valid (%d vertices, %zu rod edges, %zu shell faces, %zu tets, %zu connections, %zu checks)\n",
         s.name.c_str(), s.mesh().vertex_count(), s.mesh().tagged<1>().size(), s.mesh().tagged<2>().size(),
         s.mesh().tagged<3>().size(), s.connections.connections.size(), s.checks.size());
+    if (connections) print_connections(s);
   }
   return 0;
 }
@@ -438,7 +449,10 @@ int inspect(const fs::path& pvd) {
 
 } // namespace
 
+void anydim_install_tetmesh(); // tetmesh.cpp: the scene reader's "tetmesh" generator (CGAL Mesh_3)
+
 int main(int argc, char** argv) {
+  anydim_install_tetmesh();
   CLI::App app{"anydim: rods, shells and solids on one mesh, from a scene file (docs/scene_format.md)"};
   app.require_subcommand(1);
   std::string scene, variant;
@@ -470,6 +484,8 @@ int main(int argc, char** argv) {
   auto* v = app.add_subcommand("validate", "read and check a scene file (every variant)");
   v->add_option("scene", scene, "scene file or shipped scene name")->required();
   v->add_option("--variant", variant, "only this variant");
+  bool connections = false;
+  v->add_flag("--connections", connections, "list the classified connections (the ids overrides match)");
   auto* l = app.add_subcommand("list", "the shipped scenes and their variants");
   std::string pvd;
   auto* ins = app.add_subcommand("inspect", "read back every frame of a run's .pvd and summarise it");
@@ -486,7 +502,7 @@ int main(int argc, char** argv) {
     if (l->parsed()) return list();
     if (ins->parsed()) return inspect(pvd);
     const fs::path file = resolve_scene(scene);
-    if (v->parsed()) return validate(file, variant);
+    if (v->parsed()) return validate(file, variant, connections);
 #if defined(ANYDIM_HAS_TBB)
     std::optional<tbb::global_control> limit;
     if (threads > 0)

@@ -1,6 +1,9 @@
-// CGAL Mesh_3 tet meshing (the only test TU that includes cgal_mesh3.hpp: it is expensive to compile).
+// CGAL Mesh_3 tet meshing (the only test TU that includes cgal_mesh3.hpp: it is expensive to compile),
+// and the scene format's "tetmesh" generator built on it (scene/tetmesh.hpp).
 #include <anydim/mesh.hpp>
 #include <anydim/mesh/cgal_mesh3.hpp>
+#include <anydim/scene/scene_file.hpp>
+#include <anydim/scene/tetmesh.hpp>
 
 #include <doctest/doctest.h>
 
@@ -23,14 +26,17 @@ TetStats stats(const SimplicialComplex& c) {
   }
   return s;
 }
-/// The solid's boundary is a closed, orientable 2-manifold sphere.
-void check_closed_ball(const SimplicialComplex& c) {
+/// The solid's boundary is a closed, orientable 2-manifold sphere (a torus for a ring).
+void check_closed_ball_or_ring(const SimplicialComplex& c, bool ring) {
   CHECK(non_manifold_faces<3>(c).empty());
   const auto surf = extract_simplices<2>(c, boundary_faces<3>(c));
   CHECK(boundary_faces<2>(surf.mesh).empty());
   CHECK(non_manifold_faces<2>(surf.mesh).empty());
-  CHECK(euler_characteristic(surf.mesh) == 2);
+  CHECK(euler_characteristic(surf.mesh) == (ring ? 0 : 2));
   CHECK(components<3>(c, SimplexFilter::all).count == 1);
+}
+void check_closed_ball(const SimplicialComplex& c) {
+  check_closed_ball_or_ring(c, false);
 }
 } // namespace
 
@@ -85,5 +91,90 @@ TEST_CASE("Mesh_3 of a closed triangle surface: fills the icosphere") {
   auto open = make_rectangle_shell(1, 1, 2, 2);
   CHECK_THROWS_WITH_AS(mesh_surface_interior(open, s), doctest::Contains("not closed"), input_error);
 }
+
+#if defined(ANYDIM_HAS_JSON)
+// The "tetmesh" generator of scene files: each shape's volume against its closed form, and errors
+// naming the JSON pointer. A facet lies within facet_distance d = 1 mm of the surface, so the volume
+// lost is at most about 3 d / r of it (6 % for the sphere, 20 % for the torus tube); Mesh_3's facets
+// sit much closer (2.5-3.1 % measured), and 4 % keeps the check sharp enough to catch a wrong shape
+// function or a mis-scaled axis (an ellipsoid with two radii swapped keeps its volume, but not a
+// torus with major and minor swapped, nor a sphere of the wrong radius: >= 20 %).
+TEST_CASE("scene generator tetmesh: sphere, ellipsoid, torus, surface; errors at their JSON pointer") {
+  install_scene_tetmesh();
+  const double pi = std::numbers::pi;
+  struct Shape {
+    const char* json;
+    double volume;
+  };
+  const Shape shapes[] = {
+      {R"({"sphere": {"centre": [0, 0, 0.1], "radius": 0.05}})", 4.0 / 3 * pi * 0.05 * 0.05 * 0.05},
+      {R"({"ellipsoid": {"centre": [1, 0, 0], "radii": [0.03, 0.04, 0.06]}})",
+       4.0 / 3 * pi * 0.03 * 0.04 * 0.06},
+      {R"({"torus": {"centre": [0, 1, 0], "major": 0.05, "minor": 0.015}})",
+       2 * pi * pi * 0.05 * 0.015 * 0.015},
+      {R"({"surface": {"generator": "sphere", "radius": 0.05, "subdivisions": 3}})", -1.0}};
+  for (const Shape& sh : shapes) {
+    CAPTURE(sh.json);
+    nlohmann::json j = parse_json_text(R"({"name": "t", "materials": {"rubber": {"young": 1e5}},
+      "meshes": [{"generator": "tetmesh", "material": "rubber", "cell_size": 0.01, "facet_size": 0.01,
+                  "facet_distance": 0.001}]})");
+    j["meshes"][0]["shape"] = nlohmann::json::parse(sh.json);
+    const SceneSpec spec = read_scene(j);
+    const SimplicialComplex& c = spec.mesh();
+    const auto st = stats(c);
+    CHECK(st.min_volume > 0);
+    CHECK(c.tagged<3>().size() == static_cast<std::size_t>(c.count<3>()));
+    check_closed_ball_or_ring(c, sh.volume > 0 && std::string(sh.json).find("torus") != std::string::npos);
+    double expected = sh.volume;
+    if (expected < 0) { // the icosphere's enclosed volume
+      const auto ico = make_sphere_shell(0.05, 3);
+      expected = 0;
+      for (const auto& t : ico.simplices<2>())
+        expected += ico.position(t[0]).dot(ico.position(t[1]).cross(ico.position(t[2]))) / 6;
+    }
+    MESSAGE(sh.json, ": ", c.count<3>(), " tets, volume error ", (st.volume - expected) / expected);
+    CHECK(st.volume == doctest::Approx(expected).epsilon(0.04));
+  }
+  struct Bad {
+    const char* shape;
+    const char* where;
+  };
+  const Bad bad[] = {
+      {R"({})", "/meshes/0/shape"},
+      {R"({"sphere": {"centre": [0, 0, 0], "radius": 1}, "torus": {}})", "/meshes/0/shape"},
+      {R"({"cube": {"size": 1}})", "/meshes/0/shape"},
+      {R"({"sphere": {"centre": [0, 0, 0], "radius": -1}})", "/meshes/0/shape/sphere/radius"},
+      {R"({"sphere": {"centre": [0, 0], "radius": 1}})", "/meshes/0/shape/sphere/centre"},
+      {R"({"sphere": {"centre": [0, 0, 0], "radius": 1, "r": 2}})", "/meshes/0/shape/sphere/r"},
+      {R"({"torus": {"centre": [0, 0, 0], "major": 0.1, "minor": 0.2}})", "/meshes/0/shape/torus/minor"},
+      {R"({"surface": {"generator": "rectangle", "size": [1, 1], "cells": [2, 2]}})",
+       "/meshes/0/shape/surface"}};
+  for (const Bad& b : bad) {
+    CAPTURE(b.shape);
+    nlohmann::json j =
+        parse_json_text(R"({"name": "t", "meshes": [{"generator": "tetmesh", "cell_size": 0.5}]})");
+    j["meshes"][0]["shape"] = nlohmann::json::parse(b.shape);
+    try {
+      (void)read_scene(j);
+      FAIL("no error");
+    } catch (const scene_error& e) {
+      CAPTURE(e.what());
+      CHECK(e.path() == b.where);
+    }
+  }
+  // one mesh per shape and sizing per process: a scene read again (after meshing other shapes) gets
+  // the same tets, tagged with its own material
+  nlohmann::json again = parse_json_text(R"({"name": "t", "materials": {"gel": {"young": 3e4}},
+    "meshes": [{"generator": "tetmesh", "material": "gel", "cell_size": 0.01, "facet_size": 0.01,
+                "facet_distance": 0.001, "shape": {"sphere": {"centre": [0, 0, 0.1], "radius": 0.05}}}]})");
+  const SceneSpec first = read_scene(again), second = read_scene(again);
+  CHECK(first.mesh().positions() == second.mesh().positions());
+  CHECK(first.mesh().simplices<3>() == second.mesh().simplices<3>());
+  CHECK(first.mesh().material_at(first.mesh().material<3>(0)).young == 3e4);
+  nlohmann::json j = parse_json_text(R"({"name": "t", "meshes": [{"generator": "tetmesh", "facet_angle": 40,
+    "shape": {"sphere": {"centre": [0, 0, 0], "radius": 1}}}]})");
+  CHECK_THROWS_WITH_AS((void)read_scene(j), doctest::Contains("/meshes/0/facet_angle"), scene_error);
+}
+#endif
 
 #endif // without CGAL this file has no tests

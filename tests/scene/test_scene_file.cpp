@@ -75,6 +75,73 @@ TEST_CASE("scene file: tags by selection retag simplices, overrides by pair and 
   CHECK(s.connections.count(ConnectionType::curve) == 2); // the row, cut in two by the standing rod
 }
 
+// The umbrella's keys: a polygon canopy, a rib along its own edges with a stretcher hinged to it (rod
+// junctions direct, overrides by component), a tension-field membrane and the projection rule.
+TEST_CASE("scene file: polygon canopy, direct rod junctions, overrides by component, tension field") {
+  const char* text = R"({
+    "name": "rib",
+    "materials": {"cloth": {"young": 1e6, "thickness": 2e-4, "tension_field": true},
+                  "steel": {"young": 2e11, "rod_radius": 1e-3}},
+    "meshes": [{"name": "canopy", "generator": "polygon", "radius": 0.5, "sides": 6, "cells": 4, "dome": 0.1,
+                "material": "cloth"},
+               {"name": "stretcher", "generator": "polyline", "points": [[0.25, 0, 0.075], [0, 0, -0.2]],
+                "material": "steel"}],
+    "tags": [{"select": {"mesh": "canopy", "plane": [{"point": [0, 0, 0], "normal": [0, 1, 0]},
+              {"point": [0, 0, 0], "normal": [0, -1, 0]}, {"point": [0, 0, 0], "normal": [1, 0, 0]}]},
+              "model": "rod", "material": "steel"}],
+    "connections": {"rod_junctions": "direct",
+                    "overrides": [{"type": "point", "component": {"mesh": "stretcher"}, "bending_stiffness": 0.5}]},
+    "simulation": {"projection": "absolute", "exact_hessian_first": false}
+  })";
+  const SceneSpec s = read_scene(parse_json_text(text));
+  CHECK(s.mesh().vertex_count() == 1 + 6 * 4 * 5 / 2 + 1);
+  CHECK(s.mesh().tagged<2>().size() == 6 * 16);
+  CHECK(s.mesh().tagged<1>().size() == 4 + 1); // the rib (4 edges) and the stretcher
+  // rib pieces (split at the joint) connected directly, the stretcher to the rib; no rod-shell point
+  CHECK(s.connections.count(ConnectionType::point, "rod-rod") == 2);
+  CHECK(s.connections.count(ConnectionType::point, "rod-shell") == 0);
+  CHECK(s.connections.count(ConnectionType::curve, "rod-shell") == 2);
+  int hinged = 0;
+  for (const auto& c : s.connections.connections)
+    if (c.type == ConnectionType::point) {
+      const bool stretcher =
+          s.connections.components.model(c.components[1]) == Model::Rod &&
+          s.connections.components.list[static_cast<std::size_t>(c.components[1])].simplices.size() == 1;
+      CHECK(c.settings.bending_stiffness.has_value() == stretcher); // the rib-rib joint keeps the default
+      if (stretcher) {
+        CHECK(*c.settings.bending_stiffness == 0.5);
+        ++hinged;
+      }
+    }
+  CHECK(hinged == 1);
+  CHECK(s.shell_settings.at("cloth").tension_field);
+  CHECK(s.integrator.projection == HessianProjection::absolute);
+  CHECK_FALSE(s.integrator.exact_hessian_first);
+}
+
+// The material key reaches the model's membrane: the canopy alone, shrunk by 10 % in its plane, stores
+// no elastic energy with tension_field (slack everywhere; the hinge angles do not change under a
+// uniform scaling) and the plain membrane's compression energy without it.
+TEST_CASE("scene file: tension_field makes a compressed canopy store no membrane energy") {
+  for (const bool relaxed : {false, true}) {
+    nlohmann::json j = parse_json_text(R"({"name": "cloth",
+      "materials": {"cloth": {"young": 1e6, "thickness": 2e-4}},
+      "meshes": [{"name": "c", "generator": "polygon", "radius": 0.5, "sides": 6, "cells": 4, "material": "cloth"}]})");
+    j["materials"]["cloth"]["tension_field"] = relaxed;
+    const SceneSpec s = read_scene(j);
+    SceneSimulation sim(s);
+    Eigen::VectorXd q = sim.dofs();
+    q *= 0.9;
+    sim.integrator().set_state(q, Eigen::VectorXd::Zero(q.size()));
+    const double e = sim.integrator().elastic_energy();
+    CAPTURE(relaxed);
+    if (relaxed)
+      CHECK(e == 0.0);
+    else // Gingold's membrane at G = -0.095 I: (mu + lambda) h tr^2 G / 2 + ... summed over the area
+      CHECK(e > 1e-3);
+  }
+}
+
 TEST_CASE("scene file: a keyframed rigid script interpolates linearly and smoothly, then holds") {
   nlohmann::json j = base();
   j["scripts"] = nlohmann::json::parse(R"([{"select": {"mesh": "rod", "extreme": [0, 0, 1]},
@@ -138,6 +205,12 @@ TEST_CASE("scene file: malformed scenes are scene_errors naming the JSON pointer
        "/connections/overrides/0/twist_stiffness"},
       {"/connections/overrides", R"([{"type": "point", "stifness": 1}])",
        "/connections/overrides/0/stifness"},
+      {"/connections/rod_junctions", R"("sideways")", "/connections/rod_junctions"},
+      {"/meshes/0/generator", R"("tetmesh")", "/meshes/0/generator"}, // not installed in this program
+      {"/connections/overrides", R"([{"component": {"mesh": "plate"}, "twist": 3}])",
+       "/connections/overrides/0/twist"},
+      {"/materials/rubber/tension_field", R"("yes")", "/materials/rubber/tension_field"},
+      {"/simulation/projection", R"("flip")", "/simulation/projection"},
       {"/connections/overrides", R"([{"type": "line"}])", "/connections/overrides/0/type"},
       {"/connections/overrides", R"([{"id": 3, "hard": true}])", "/connections/overrides/0/id"},
       {"/connections/all", R"({"bending_stiffness": "stiff"})", "/connections/all/bending_stiffness"},

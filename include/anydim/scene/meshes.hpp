@@ -16,6 +16,8 @@
 //   {radius, height, cells: [around, along]} sphere {radius, subdivisions}             box {min: [..], max:
 //   [..], cells: [n0, n1, n2], split: "five"|"six", spherify: false (a cube mapped onto its inscribed ball)}
 //   explicit {points: [[x,y,z]...], edges / triangles / tets: [[i, j, ..]...]} (tets oriented)
+//   polygon {radius, sides, cells, dome}   tetmesh {shape: {sphere | ellipsoid | torus | surface}, Mesh_3
+//   sizes} (scene/tetmesh.hpp; only in programs that install it)
 // File meshes: {"file": "part.msh" | .obj | .ply | TetGen .node / .ele, "tags": {"by_name": {group:
 // material}, "by_id": {"3": material}, "default": material, "require_rule": false}} (relative to the
 // scene file's directory; gmsh physical groups and names, OBJ usemtl / g names, TetGen attributes).
@@ -38,6 +40,7 @@
 #include <charconv>
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <numeric>
@@ -73,7 +76,8 @@ inline Material read_material(const JsonNode& n, const std::string& name) {
   }
   if (auto v = n.optional("damping_mass")) m.damping_mass = v->non_negative();
   if (auto v = n.optional("damping_stiffness")) m.damping_stiffness = v->non_negative();
-  if (auto v = n.optional("bending_scale")) (void)v->positive(); // read_scene's (shell hinge scale)
+  if (auto v = n.optional("bending_scale")) (void)v->positive(); // read_scene's ShellSettings
+  if (auto v = n.optional("tension_field")) (void)v->boolean();
   n.finish();
   return m;
 }
@@ -87,6 +91,17 @@ inline std::map<std::string, Material> read_materials(const JsonNode& root) {
   for (const auto& item : mats->json().items())
     out.emplace(item.key(), read_material((*mats)[item.key()], item.key()));
   return out;
+}
+
+/// The "tetmesh" generator (CGAL Mesh_3 tets of an implicit shape or of a closed surface's inside):
+/// installed by a program that includes <anydim/scene/tetmesh.hpp> in one TU and calls
+/// install_scene_tetmesh(), so that the reader itself never pays Mesh_3's compile cost (about a
+/// minute and 3-4 GB per TU). `nested` reads a nested mesh entry (the surface to fill).
+using SceneTetMesher = SimplicialComplex (*)(const JsonNode& entry, const GenerateOptions& o,
+                                             const std::function<SimplicialComplex(const JsonNode&)>& nested);
+inline SceneTetMesher& scene_tet_mesher() {
+  static SceneTetMesher mesher = nullptr;
+  return mesher;
 }
 
 namespace detail {
@@ -162,9 +177,11 @@ inline SimplicialComplex generate_mesh(const JsonNode& e, const std::string& g, 
     return make_rectangle_shell(size.at(0).positive(), size.at(1).positive(), scene_count(cells.at(0)),
                                 scene_count(cells.at(1)), o);
   }
-  if (g == "disk") {
+  if (g == "disk" || g == "polygon") {
     const double R = e["radius"].positive();
-    SimplicialComplex d = make_disk_shell(R, scene_count(e["cells"]), o);
+    SimplicialComplex d = g == "disk"
+                              ? make_disk_shell(R, scene_count(e["cells"]), o)
+                              : make_polygon_shell(R, scene_count(e["sides"], 3), scene_count(e["cells"]), o);
     if (auto h = e.optional("dome")) { // a paraboloid cap z = h (1 - r^2 / R^2): an umbrella's canopy
       const double height = h->number();
       transform_vertices(d, [&](const Vec3& x) {
@@ -325,9 +342,17 @@ inline SimplicialComplex read_mesh(const JsonNode& e, const std::map<std::string
       if (it == materials.end()) m->fail("unknown material \"" + name + "\" (not in /materials)");
       o.material = it->second;
     }
-    const std::string g = e["generator"].choice(
-        {"polyline", "helix", "circle", "rectangle", "disk", "cylinder", "sphere", "box", "explicit"});
-    c = detail::generate_mesh(e, g, o);
+    const std::string g =
+        e["generator"].choice({"polyline", "helix", "circle", "rectangle", "disk", "polygon", "cylinder",
+                               "sphere", "box", "explicit", "tetmesh"});
+    if (g != "tetmesh") {
+      c = detail::generate_mesh(e, g, o);
+    } else {
+      if (!scene_tet_mesher())
+        e["generator"].fail("\"tetmesh\" needs CGAL Mesh_3, which this program was built without "
+                            "(<anydim/scene/tetmesh.hpp>, install_scene_tetmesh())");
+      c = scene_tet_mesher()(e, o, [&](const JsonNode& n) { return read_mesh(n, materials, base_dir); });
+    }
   }
   if (auto t = e.optional("transform")) detail::apply_transform(c, *t);
   e.finish();

@@ -112,6 +112,13 @@ struct SceneOutput {
   bool velocity = true, rod_frames = true;
 };
 
+/// Shell settings beside a mesh Material's constants, by material name (elastic/scene.hpp's
+/// ShellMaterial fields of the same names).
+struct ShellSettings {
+  double bending_scale = 1.0;
+  bool tension_field = false;
+};
+
 struct SceneSpec {
   std::string name, description;
   SceneMeshes meshes;
@@ -126,7 +133,7 @@ struct SceneSpec {
   bool count_intersections = false; // exact intersection check of every frame (CGAL)
   SceneOutput output;
   std::vector<SceneCheck> checks;
-  std::map<std::string, double> bending_scale; // shell hinge scale c by material name (default 1)
+  std::map<std::string, ShellSettings> shell_settings; // by material name (default: ShellSettings{})
 
   [[nodiscard]] const SimplicialComplex& mesh() const { return meshes.mesh; }
 };
@@ -215,6 +222,20 @@ inline void read_tags(const JsonNode& root, SceneMeshes& sm,
   }
 }
 
+/// True when every vertex of every simplex of component mc is marked in `in`.
+inline bool component_within(const SimplicialComplex& mesh, const MeshComponent& mc,
+                             const std::vector<char>& in) {
+  auto all_in = [&](const auto& simplex) {
+    return std::all_of(simplex.begin(), simplex.end(),
+                       [&](int v) { return in[static_cast<std::size_t>(v)] != 0; });
+  };
+  return std::all_of(mc.simplices.begin(), mc.simplices.end(), [&](int k) {
+    return mc.model == Model::Rod     ? all_in(mesh.simplex<1>(k))
+           : mc.model == Model::Shell ? all_in(mesh.simplex<2>(k))
+                                      : all_in(mesh.simplex<3>(k));
+  });
+}
+
 inline void read_connection_settings(const JsonNode& o, ConnectionSettings& s) {
   if (auto v = o.optional("twist_stiffness")) s.twist_stiffness = v->non_negative();
   if (auto v = o.optional("bending_stiffness")) s.bending_stiffness = v->non_negative();
@@ -228,8 +249,13 @@ inline void read_connection_settings(const JsonNode& o, ConnectionSettings& s) {
 }
 
 inline void read_connections(const JsonNode& root, SceneSpec& s) {
-  s.connections = classify_connections(s.meshes.mesh);
   const auto cn = root.optional("connections");
+  ClassifyOptions classify;
+  if (cn)
+    if (auto v = cn->optional("rod_junctions"))
+      classify.rod_junctions = v->choice({"through_host", "direct"}) == "direct" ? RodJunctions::direct
+                                                                                 : RodJunctions::through_host;
+  s.connections = classify_connections(s.meshes.mesh, classify);
   if (!cn) return;
   if (auto d = cn->optional("defaults")) {
     auto& df = s.build.defaults;
@@ -272,6 +298,14 @@ inline void read_connections(const JsonNode& root, SceneSpec& s) {
         for (int v : read_selections(*sel, s.meshes))
           in[static_cast<std::size_t>(v)] = 1;
       }
+      std::vector<char> component_in; // per component: every vertex of its simplices selected
+      if (auto sel = o.optional("component")) {
+        std::vector<char> vin(static_cast<std::size_t>(s.meshes.mesh.vertex_count()), 0);
+        for (int v : read_selections(*sel, s.meshes))
+          vin[static_cast<std::size_t>(v)] = 1;
+        for (const MeshComponent& mc : s.connections.components.list)
+          component_in.push_back(detail::component_within(s.meshes.mesh, mc, vin));
+      }
       int matched = 0;
       for (auto& c : s.connections.connections) {
         if (type && c.type != *type) continue;
@@ -279,6 +313,9 @@ inline void read_connections(const JsonNode& root, SceneSpec& s) {
         if (id && c.id != *id) continue;
         if (!in.empty() && std::none_of(c.vertices.begin(), c.vertices.end(),
                                         [&](int v) { return in[static_cast<std::size_t>(v)] != 0; }))
+          continue;
+        if (!component_in.empty() && !component_in[static_cast<std::size_t>(c.components[0])] &&
+            !component_in[static_cast<std::size_t>(c.components[1])])
           continue;
         read_connection_settings(o, c.settings);
         ++matched;
@@ -310,6 +347,11 @@ inline void read_simulation(const JsonNode& root, SceneSpec& s) {
     if (auto v = sim->optional("max_halvings")) o.max_halvings = v->integer(0, 30);
     if (auto v = sim->optional("exact_hessian_retry")) o.exact_hessian_retry = v->integer(0, 1000);
     if (auto v = sim->optional("reuse_factorization")) o.reuse_factorization = v->boolean();
+    if (auto v = sim->optional("exact_hessian_first")) o.exact_hessian_first = v->boolean();
+    if (auto v = sim->optional("projection")) {
+      const std::string g = v->choice({"clamp", "absolute"});
+      o.projection = g == "clamp" ? HessianProjection::clamp : HessianProjection::absolute;
+    }
     if (auto v = sim->optional("initial_guess")) {
       const std::string g = v->choice({"previous", "velocity", "inertial"});
       o.initial_guess = g == "previous"   ? InitialGuess::previous
@@ -512,7 +554,8 @@ inline SceneSpec read_scene(const nlohmann::json& j, const std::filesystem::path
   const auto materials = read_materials(root);
   for (const auto& [name, m] : materials) {
     const JsonNode mat = root["materials"][name];
-    if (auto c = mat.optional("bending_scale")) s.bending_scale[name] = c->positive();
+    if (auto c = mat.optional("bending_scale")) s.shell_settings[name].bending_scale = c->positive();
+    if (auto c = mat.optional("tension_field")) s.shell_settings[name].tension_field = c->boolean();
   }
   s.meshes = read_meshes(root, base_dir);
   detail::read_tags(root, s.meshes, materials);

@@ -367,8 +367,10 @@ private:
   static void edit_scene(const SceneSpec& spec, ElasticScene& s) {
     const auto& table = spec.mesh().material_table();
     for (std::size_t i = 0; i < table.size() && i < s.shell_materials.size(); ++i)
-      if (const auto it = spec.bending_scale.find(table[i].name); it != spec.bending_scale.end())
-        s.shell_materials[i].bending_scale = it->second;
+      if (const auto it = spec.shell_settings.find(table[i].name); it != spec.shell_settings.end()) {
+        s.shell_materials[i].bending_scale = it->second.bending_scale;
+        s.shell_materials[i].tension_field = it->second.tension_field;
+      }
   }
   /// The angle of the from -> to vector about the check's axis (in the plane normal to it).
   [[nodiscard]] static double planar_angle(const SceneCheck& c, const Eigen::VectorXd& q) {
