@@ -1,5 +1,5 @@
 // Scene files as a whole: tags by selection, connection overrides, fixed sets, keyframed scripts,
-// simulation / ground / contact / checks, variants and --set overrides; 36 malformed scenes, each a
+// simulation / ground / contact / checks, variants and --set overrides; 41 malformed scenes, each a
 // scene_error naming the JSON pointer of the bad value; and a scene run through SceneSimulation with
 // its checks (a cantilever rod clamped at one end sags under gravity by the amount beam theory gives).
 #include <anydim/precompiled/elastic.hpp>
