@@ -154,7 +154,7 @@ public:
     std::vector<VtuCellField> cf{VtuCellField::scalar("component", component_)};
     if (sim.spec().output.rod_frames) {
       std::vector<Vec3> m1(cells_.size(), Vec3::Zero());
-      const auto& model = const_cast<SceneSimulation&>(sim).connected().model;
+      const auto& model = sim.connected().model;
       const auto& rod_edge = sim.connected().scene.rod_edge_of;
       for (std::size_t i = 0; i < cells_.size(); ++i) {
         if (cells_[i].dimension != 1) continue;

@@ -6,6 +6,8 @@
 // anydim is constrained by one of these two concepts, so a near miss (D = 4, K = 0) is rejected
 // at the point of use with the concept's name in the diagnostic.
 
+#include <type_traits>
+
 namespace anydim {
 
 /// Models: 2, 3. The spatial dimension of a regular (MAC) grid.
@@ -15,6 +17,16 @@ concept GridDimension = (D == 2 || D == 3);
 /// Models: 1, 2, 3. The intrinsic dimension of a simplex embedded in R^3.
 template <int K>
 concept SimplexDimension = (K == 1 || K == 2 || K == 3);
+
+/// Calls f(std::integral_constant<int, K>{}) for a simplex dimension known only at run time (a cell
+/// read from a file, an entry of a mixed cell list): 1 and 2 as given, anything else as 3, so the
+/// caller validates K first.
+template <class F>
+decltype(auto) with_simplex_dimension(int K, F&& f) {
+  if (K == 1) return f(std::integral_constant<int, 1>{});
+  if (K == 2) return f(std::integral_constant<int, 2>{});
+  return f(std::integral_constant<int, 3>{});
+}
 
 /// Ambient dimension every simplex lives in (thesis ch. 4: all models embedded in R^3).
 inline constexpr int ambient_dimension = 3;

@@ -132,8 +132,9 @@ public:
     for (std::size_t i = 0; i < spec.checks.size(); ++i)
       if (spec.checks[i].quantity == SceneCheck::Quantity::turn)
         last_angle_[i] = planar_angle(spec.checks[i], sim_->dofs());
-    for (const SceneCheck& c : spec.checks) {
-      const double v0 = quantity(c, sim_->dofs());
+    for (std::size_t i = 0; i < spec.checks.size(); ++i) {
+      const SceneCheck& c = spec.checks[i];
+      const double v0 = quantity(i, sim_->dofs());
       if (c.relative && !(std::abs(v0) > 0))
         raise<input_error>("check \"", c.name, "\" is relative but its quantity is 0 at the start");
       start_.push_back(v0);
@@ -189,11 +190,11 @@ public:
         last_angle_[i] = a;
       }
       if (c.at_frame && *c.at_frame == frame_) {
-        sampled_[i] = value(c, i, sim_->dofs());
+        sampled_[i] = value(i, sim_->dofs());
         continue;
       }
       if (c.over == SceneCheck::Over::end || c.quantity == SceneCheck::Quantity::result) continue;
-      const double v = value(c, i, sim_->dofs());
+      const double v = value(i, sim_->dofs());
       if (c.over == SceneCheck::Over::maximum || c.over == SceneCheck::Over::minimum) {
         worst_[i] = c.over == SceneCheck::Over::maximum ? std::max(worst_[i], v) : std::min(worst_[i], v);
         continue;
@@ -317,7 +318,7 @@ public:
       } else if (c.at_frame) {
         o.value = sampled_[i]; // NaN (a failure) when the run ended before the frame
       } else {
-        o.value = c.over == SceneCheck::Over::end ? value(c, i, sim_->dofs()) : worst_[i];
+        o.value = c.over == SceneCheck::Over::end ? value(i, sim_->dofs()) : worst_[i];
       }
       o.passed = std::isfinite(o.value) && (!c.min || o.value >= *c.min) && (!c.max || o.value <= *c.max);
       out.push_back(o);
@@ -325,13 +326,12 @@ public:
     return out;
   }
 
-  /// A check's quantity at DOFs q (absolute).
-  [[nodiscard]] double quantity(const SceneCheck& c, const Eigen::VectorXd& q) const {
+  /// Check i's quantity at DOFs q (absolute).
+  [[nodiscard]] double quantity(std::size_t i, const Eigen::VectorXd& q) const {
+    const SceneCheck& c = spec_->checks[i];
     if (c.quantity == SceneCheck::Quantity::result) return 0.0;
-    if (c.quantity == SceneCheck::Quantity::turn) {
-      const std::size_t i = static_cast<std::size_t>(&c - spec_->checks.data());
+    if (c.quantity == SceneCheck::Quantity::turn)
       return i < turn_.size() ? turn_[i] * 180.0 / std::numbers::pi : 0.0;
-    }
     auto comp = [&](const Vec3& x) { return c.component == 3 ? x.norm() : x[c.component]; };
     if (c.quantity == SceneCheck::Quantity::extent) {
       Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
@@ -381,9 +381,9 @@ private:
     };
     return angle(c.from, c.to) - (c.ref_from >= 0 ? angle(c.ref_from, c.ref_to) : 0.0);
   }
-  [[nodiscard]] double value(const SceneCheck& c, std::size_t i, const Eigen::VectorXd& q) const {
-    const double v = quantity(c, q);
-    return c.relative ? v / start_[i] : v;
+  [[nodiscard]] double value(std::size_t i, const Eigen::VectorXd& q) const {
+    const double v = quantity(i, q);
+    return spec_->checks[i].relative ? v / start_[i] : v;
   }
 
   static constexpr std::size_t run_state_size = 10; // save_checkpoint's numbers before the checks'

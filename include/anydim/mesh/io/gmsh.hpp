@@ -9,6 +9,7 @@
 //   void write_msh(path, const SimplicialComplex&, std::span<const Vec3> positions = {});  // v2.2
 // The writer stores exported_simplices with physical = elementary tag = material + 1 (0: untagged)
 // and $PhysicalNames from the material names, so read_msh(path, tag_map_for(c)) restores the tags.
+#include <anydim/core/dimension.hpp>
 #include <anydim/mesh/io/detail/text.hpp>
 #include <anydim/mesh/io/tag_map.hpp>
 #include <anydim/mesh/simplicial_complex.hpp>
@@ -93,12 +94,7 @@ struct MshReadState {
       apply_tag<D>(c, id, tags, physicals.empty() ? std::nullopt : std::optional<int>(physicals.front()), "",
                    fail);
     };
-    if (K == 1)
-      one(std::integral_constant<int, 1>{});
-    else if (K == 2)
-      one(std::integral_constant<int, 2>{});
-    else if (K == 3)
-      one(std::integral_constant<int, 3>{});
+    if (K >= 1 && K <= 3) with_simplex_dimension(K, one);
   }
 };
 

@@ -7,6 +7,7 @@
 //   void write_vtu(path, const SimplicialComplex&, const std::vector<VertexField>& fields = {},
 //                  std::span<const Vec3> positions = {});   // deformed positions, if given
 //   VtuMesh read_vtu(path);  // reads what write_vtu writes (ASCII, these cell types only)
+#include <anydim/core/dimension.hpp>
 #include <anydim/mesh/io/detail/text.hpp>
 #include <anydim/mesh/simplicial_complex.hpp>
 #include <anydim/mesh/topology.hpp>
@@ -305,12 +306,7 @@ inline VtuMesh read_vtu(const std::string& path) {
       const int id = c.add<D>(s);
       if (mat && mv[i] >= 0) c.tag<D>(id, static_cast<int>(mv[i]));
     };
-    if (K == 1)
-      add(std::integral_constant<int, 1>{});
-    else if (K == 2)
-      add(std::integral_constant<int, 2>{});
-    else
-      add(std::integral_constant<int, 3>{});
+    with_simplex_dimension(K, add);
     start = end;
   }
   return out;

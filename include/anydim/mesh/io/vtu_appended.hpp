@@ -39,6 +39,7 @@
 // "vtkZLibDataCompressor") is the header [UInt64 number of blocks, uncompressed block size,
 // uncompressed size of the last block (0 when it is full), compressed size of each block] followed by
 // the blocks, each compressed separately by zlib (compress2).
+#include <anydim/core/dimension.hpp>
 #include <anydim/core/errors.hpp>
 #include <anydim/mesh/io/detail/text.hpp>
 #include <anydim/mesh/io/vtu.hpp>
@@ -277,12 +278,7 @@ inline void write_vtu_appended(const std::string& path, const SimplicialComplex&
         model.push_back(c.is_tagged<D>(id) ? D : 0);
         mat.push_back(c.material<D>(id));
       };
-      if (K == 1)
-        one(std::integral_constant<int, 1>{});
-      else if (K == 2)
-        one(std::integral_constant<int, 2>{});
-      else
-        one(std::integral_constant<int, 3>{});
+      with_simplex_dimension(K, one);
       offs.push_back(static_cast<std::int64_t>(conn.size()));
       types.push_back(static_cast<std::uint8_t>(detail::vtk_cell_type(K)));
       dim.push_back(K);
@@ -703,12 +699,7 @@ inline VtuFrame read_vtu_appended(const std::string& path) {
       if (!mats.empty() && mats[i] >= 0) c.tag<D>(id, mats[i]);
       out.cells.push_back({D, id});
     };
-    if (K == 1)
-      add(std::integral_constant<int, 1>{});
-    else if (K == 2)
-      add(std::integral_constant<int, 2>{});
-    else
-      add(std::integral_constant<int, 3>{});
+    with_simplex_dimension(K, add);
     start += static_cast<std::size_t>(K) + 1;
   }
   // fields
