@@ -7,6 +7,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <numbers>
 
 using namespace anydim;
@@ -54,7 +55,7 @@ TEST_CASE("Mesh_3 of an implicit sphere: positive tets, volume within 3%, closed
   // inscribed solid misses at most 4 pi r^2 * facet_distance: relative error <= 3 * 0.008 = 2.4 % < 3 %.
   const double exact = 4.0 / 3 * std::numbers::pi * r * r * r;
   MESSAGE("implicit sphere volume relative error ", (st.volume - exact) / exact);
-  CHECK(st.volume == doctest::Approx(exact).epsilon(0.03));
+  CHECK(std::abs(st.volume - exact) <= 0.03 * exact);
   CHECK(st.volume < exact * 1.001); // inscribed: never more (0.1 %: the surface points' location accuracy)
   check_closed_ball(c);
   for (int v : [&] {
@@ -86,7 +87,7 @@ TEST_CASE("Mesh_3 of a closed triangle surface: fills the icosphere") {
   CHECK(st.min_volume > 0);
   // the remeshed boundary lies on the polyhedron; facets cut off at most facet_distance: <= 3 % of volume
   MESSAGE("surface interior volume relative error ", (st.volume - enclosed) / enclosed);
-  CHECK(st.volume == doctest::Approx(enclosed).epsilon(0.03));
+  CHECK(std::abs(st.volume - enclosed) <= 0.03 * enclosed);
   check_closed_ball(c);
   auto open = make_rectangle_shell(1, 1, 2, 2);
   CHECK_THROWS_WITH_AS(mesh_surface_interior(open, s), doctest::Contains("not closed"), input_error);
@@ -95,24 +96,25 @@ TEST_CASE("Mesh_3 of a closed triangle surface: fills the icosphere") {
 #if defined(ANYDIM_HAS_JSON)
 // The "tetmesh" generator of scene files: each shape's volume against its closed form, and errors
 // naming the JSON pointer. A facet lies within facet_distance d = 1 mm of the surface, so the volume
-// lost is at most about 3 d / r of it (6 % for the sphere, 20 % for the torus tube); Mesh_3's facets
-// sit much closer (2.5-3.1 % measured), and 4 % keeps the check sharp enough to catch a wrong shape
-// function or a mis-scaled axis (an ellipsoid with two radii swapped keeps its volume, but not a
-// torus with major and minor swapped, nor a sphere of the wrong radius: >= 20 %).
+// between them is at most about 3 d / r_min of the shape's (r_min its smallest radius of curvature:
+// 6 % for the 5 cm sphere and icosphere, 10 % for the ellipsoid's 3 cm axis, 20 % for the torus's
+// 1.5 cm tube); measured 2.5, 3.1, 4.5 and 2.6 %. A wrong shape function (a radius off by 10 %
+// changes the volume by 33 %) fails. (A relative check: doctest's Approx adds a scale of 1 to the
+// tolerance, which is vacuous for volumes of 1e-4 m^3.)
 TEST_CASE("scene generator tetmesh: sphere, ellipsoid, torus, surface; errors at their JSON pointer") {
   install_scene_tetmesh();
   const double pi = std::numbers::pi;
   struct Shape {
     const char* json;
-    double volume;
+    double volume, r_min;
   };
   const Shape shapes[] = {
-      {R"({"sphere": {"centre": [0, 0, 0.1], "radius": 0.05}})", 4.0 / 3 * pi * 0.05 * 0.05 * 0.05},
+      {R"({"sphere": {"centre": [0, 0, 0.1], "radius": 0.05}})", 4.0 / 3 * pi * 0.05 * 0.05 * 0.05, 0.05},
       {R"({"ellipsoid": {"centre": [1, 0, 0], "radii": [0.03, 0.04, 0.06]}})",
-       4.0 / 3 * pi * 0.03 * 0.04 * 0.06},
+       4.0 / 3 * pi * 0.03 * 0.04 * 0.06, 0.03},
       {R"({"torus": {"centre": [0, 1, 0], "major": 0.05, "minor": 0.015}})",
-       2 * pi * pi * 0.05 * 0.015 * 0.015},
-      {R"({"surface": {"generator": "sphere", "radius": 0.05, "subdivisions": 3}})", -1.0}};
+       2 * pi * pi * 0.05 * 0.015 * 0.015, 0.015},
+      {R"({"surface": {"generator": "sphere", "radius": 0.05, "subdivisions": 3}})", -1.0, 0.05}};
   for (const Shape& sh : shapes) {
     CAPTURE(sh.json);
     nlohmann::json j = parse_json_text(R"({"name": "t", "materials": {"rubber": {"young": 1e5}},
@@ -133,7 +135,7 @@ TEST_CASE("scene generator tetmesh: sphere, ellipsoid, torus, surface; errors at
         expected += ico.position(t[0]).dot(ico.position(t[1]).cross(ico.position(t[2]))) / 6;
     }
     MESSAGE(sh.json, ": ", c.count<3>(), " tets, volume error ", (st.volume - expected) / expected);
-    CHECK(st.volume == doctest::Approx(expected).epsilon(0.04));
+    CHECK(std::abs(st.volume - expected) <= 3 * 0.001 / sh.r_min * expected);
   }
   struct Bad {
     const char* shape;
