@@ -21,6 +21,7 @@
 // must never change belongs in a file (mesh/io: .msh, TetGen).
 // Requires anydim::cgal and anydim::json.
 #include <anydim/mesh/cgal_mesh3.hpp>
+#include <anydim/mesh/implicit_concepts.hpp>
 #include <anydim/scene/meshes.hpp>
 
 #if defined(ANYDIM_HAS_CGAL) && defined(ANYDIM_HAS_JSON)
@@ -103,8 +104,7 @@ SimplicialComplex scene_tetmesh(const JsonNode& e, const GenerateOptions& o,
     const Vec3 x0 = (*n)["centre"].vec3();
     const double r = (*n)["radius"].positive();
     n->finish();
-    mesh(
-        *n, [x0, r](const Vec3& x) { return (x - x0).norm() - r; }, x0, 1.1 * r);
+    mesh(*n, SphereFunction{x0, r}, x0, 1.1 * r);
   } else if (auto n = shape.optional("ellipsoid")) {
     const Vec3 x0 = (*n)["centre"].vec3();
     const JsonNode rn = (*n)["radii"];
