@@ -37,6 +37,16 @@ public:
     return d;
   }
 
+  /// The number with the given value, gradient and packed Hessian (upper triangle, hindex order).
+  static Dual with_derivatives(double value, const std::array<double, N>& gradient,
+                               const std::array<double, packed>& hessian) {
+    Dual d;
+    d.v_ = value;
+    d.g_ = gradient;
+    d.h_ = hessian;
+    return d;
+  }
+
   [[nodiscard]] double value() const { return v_; }
   [[nodiscard]] double d(int i) const { return g_[static_cast<std::size_t>(i)]; }
   [[nodiscard]] double dd(int i, int j) const { return h_[static_cast<std::size_t>(hindex(i, j))]; }

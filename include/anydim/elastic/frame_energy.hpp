@@ -25,6 +25,7 @@
 #include <array>
 #include <cmath>
 #include <Eigen/Core>
+#include <utility>
 
 namespace anydim {
 
@@ -35,16 +36,29 @@ using DirectorFrame = std::array<Vec3T<T>, 3>;
 namespace detail {
 
 /// The frame f perturbed by the rotation vector phi = (variables offset .. offset + 2) of Dual<N>,
-/// evaluated at phi = 0 to second order: m_i + phi x m_i + 1/2 phi x (phi x m_i).
+/// evaluated at phi = 0 to second order: m_i + phi x m_i + 1/2 phi x (phi x m_i). Each component is
+/// a quadratic in phi, so its Dual is written down instead of multiplied out (three Dual cross
+/// products per director were 12 % of a rod-shell scene's step): with
+/// 1/2 phi x (phi x m) = 1/2 (phi (phi . m) - m |phi|^2),
+///   d m_c / d phi_k           = (e_k x m)_c,
+///   d2 m_c / d phi_k d phi_l  = 1/2 (delta_ck m_l + delta_cl m_k) - m_c delta_kl.
 template <int N>
 DirectorFrame<Dual<N>> perturbed_frame(const DirectorFrame<double>& f, int offset) {
   using D = Dual<N>;
-  const Vec3T<D> phi(D::variable(0.0, offset), D::variable(0.0, offset + 1), D::variable(0.0, offset + 2));
   DirectorFrame<Dual<N>> out;
   for (std::size_t i = 0; i < 3; ++i) {
-    const Vec3T<D> m = f[i].template cast<D>();
-    const Vec3T<D> a = phi.cross(m);
-    out[i] = m + a + Vec3T<D>(phi.cross(a)) * D(0.5);
+    const Vec3& m = f[i];
+    for (int c = 0; c < 3; ++c) {
+      std::array<double, N> g{};
+      std::array<double, D::packed> h{};
+      for (int k = 0; k < 3; ++k) {
+        g[static_cast<std::size_t>(offset + k)] = Vec3::Unit(k).cross(m)[c];
+        for (int l = k; l < 3; ++l)
+          h[static_cast<std::size_t>(D::hindex(offset + k, offset + l))] =
+              0.5 * ((c == k ? m[l] : 0.0) + (c == l ? m[k] : 0.0)) - (k == l ? m[c] : 0.0);
+      }
+      out[i][c] = D::with_derivatives(m[c], g, h);
+    }
   }
   return out;
 }
@@ -131,6 +145,42 @@ void scatter_packed(const std::array<double, Dual<P>::packed>& acc, const Eigen:
     for (int q = p; q < P; ++q, ++k)
       C(p, q) = C(q, p) = acc[static_cast<std::size_t>(k)];
   hess.noalias() += L.transpose() * (C * L);
+}
+
+/// A frame of positions through their differences: local DOF p is stencil DOF plus[p] minus stencil
+/// DOF minus[p] (minus[p] < 0: plus[p] alone), e.g. the coordinates of x_k - x_0 for a translation
+/// invariant frame, whose Dual then needs 3 fewer variables (connect/detail/two_sided.hpp).
+template <int P>
+struct RelativeMap {
+  std::array<int, P> plus{}, minus{};
+};
+template <int P>
+void scatter_columns(const Eigen::Matrix<double, 3, P>& Jl, const RelativeMap<P>& m, int row0, auto& J) {
+  for (int p = 0; p < P; ++p) {
+    const auto i = static_cast<std::size_t>(p);
+    J.template block<3, 1>(row0, m.plus[i]) += Jl.col(p);
+    if (m.minus[i] >= 0) J.template block<3, 1>(row0, m.minus[i]) -= Jl.col(p);
+  }
+}
+template <int P, int N>
+void scatter_packed(const std::array<double, Dual<P>::packed>& acc, const RelativeMap<P>& m,
+                    Eigen::Matrix<double, N, N>& hess) {
+  int k = 0;
+  for (int p = 0; p < P; ++p)
+    for (int q = p; q < P; ++q, ++k) {
+      const double v = acc[static_cast<std::size_t>(k)];
+      if (v == 0.0) continue;
+      const std::array<std::pair<int, double>, 2> rp{
+          {{m.plus[static_cast<std::size_t>(p)], 1.0}, {m.minus[static_cast<std::size_t>(p)], -1.0}}};
+      const std::array<std::pair<int, double>, 2> rq{
+          {{m.plus[static_cast<std::size_t>(q)], 1.0}, {m.minus[static_cast<std::size_t>(q)], -1.0}}};
+      for (const auto& [a, sa] : rp)
+        for (const auto& [b, sb] : rq) {
+          if (a < 0 || b < 0) continue;
+          hess(a, b) += sa * sb * v;
+          if (p != q) hess(b, a) += sa * sb * v;
+        }
+    }
 }
 
 /// Jphi (6 x N): the angular-velocity Jacobians of both frames (Dual<PA>, Dual<PB> functions of the

@@ -6,7 +6,8 @@
 //   [shared vertices | A's other vertices | B's other vertices] (3 DOFs each), [A's angles | B's angles].
 // Its energy is E(f_A, f_B) with f = (m1, m2, m3) in R^9 per side and f_A = f_A(x_A, theta_A). The
 // derivatives are taken in two exact forward-mode stages instead of one large dual number:
-//   1. each side's frame with Dual<P> (P = 3 vertex slots + angle slots of that side);
+//   1. each side's frame with Dual<P> (P = 3 (vertex slots - 1) + angle slots of that side: the
+//      frame reads x_k - x_0 only, side_relative_frame);
 //   2. E over the 6 rotation-vector perturbations of the two frames with Dual<6>;
 // combined by the chain rule of elastic/frame_energy.hpp (exact because every side's frame is an
 // orthonormal function of its DOFs). This keeps the dual numbers small when a side has many slots
@@ -61,6 +62,32 @@ DirectorFrame<Dual<side_dofs<S>>> side_dual_frame(const S& s, const SideInputs<S
   for (int k = 0; k < S::angle_slots; ++k)
     th[static_cast<std::size_t>(k)] =
         D::variable(in.theta[static_cast<std::size_t>(k)], 3 * S::vertex_slots + k);
+  return oriented<D>(s.template frame<D>(x, th, frames), sign);
+}
+
+/// Every side's frame is translation invariant (it reads positions only through x_k - x_0, side
+/// concept), so its derivatives are taken over the differences and the angles: 3 fewer variables
+/// (a shell edge side's Dual<9> becomes a Dual<6>, a rod side's Dual<7> a Dual<4>: a third to a half
+/// of the packed Hessian entries every operation carries). The stencil sees them through a
+/// RelativeMap (x_k - x_0).
+template <Side S>
+inline constexpr int relative_dofs = 3 * (S::vertex_slots - 1) + S::angle_slots;
+
+/// The side's frame as a Dual<relative_dofs> function of (x_1 - x_0, ..., angles): x_0 enters as a
+/// constant, x_k (k >= 1) as variables 3 (k - 1) + c (moving x_k with x_0 held is moving x_k - x_0).
+template <Side S>
+DirectorFrame<Dual<relative_dofs<S>>> side_relative_frame(const S& s, const SideInputs<S>& in,
+                                                          const RodFrames* frames, int sign) {
+  using D = Dual<relative_dofs<S>>;
+  std::array<Vec3T<D>, S::vertex_slots> x;
+  std::array<D, S::angle_slots> th;
+  x[0] = in.x[0].template cast<D>();
+  for (int k = 1; k < S::vertex_slots; ++k)
+    for (int j = 0; j < 3; ++j)
+      x[static_cast<std::size_t>(k)][j] = D::variable(in.x[static_cast<std::size_t>(k)][j], 3 * (k - 1) + j);
+  for (int k = 0; k < S::angle_slots; ++k)
+    th[static_cast<std::size_t>(k)] =
+        D::variable(in.theta[static_cast<std::size_t>(k)], 3 * (S::vertex_slots - 1) + k);
   return oriented<D>(s.template frame<D>(x, th, frames), sign);
 }
 
@@ -128,6 +155,24 @@ struct TwoSided {
       acheck(b.angle(k), B::kind);
   }
 
+  /// The RelativeMap of side S's relative DOFs (side_relative_frame) into the stencil, given the
+  /// stencil index of each of its full local DOFs (local_a or local_b).
+  template <Side S, int (*Local)(int)>
+  static constexpr RelativeMap<relative_dofs<S>> relative_map() {
+    RelativeMap<relative_dofs<S>> m{};
+    for (int p = 0; p < relative_dofs<S>; ++p) {
+      const auto i = static_cast<std::size_t>(p);
+      if (p < 3 * (S::vertex_slots - 1)) {
+        m.plus[i] = Local(p + 3);  // x_k, k = p / 3 + 1
+        m.minus[i] = Local(p % 3); // x_0
+      } else {
+        m.plus[i] = Local(p + 3); // the angle slots follow the vertex slots
+        m.minus[i] = -1;
+      }
+    }
+    return m;
+  }
+
   template <int P, int (*Map)(int)>
   static constexpr std::array<int, P> local_map() {
     std::array<int, P> m{};
@@ -153,11 +198,11 @@ struct TwoSided {
       out.value = energy(fa, fb);
       return std::isfinite(out.value);
     }
-    static constexpr std::array<int, pa> map_a = local_map<pa, &local_a>();
-    static constexpr std::array<int, pb> map_b = local_map<pb, &local_b>();
-    frame_pair_derivatives<dofs, pa, pb>(side_dual_frame(a, ia, frames, sa),
-                                         side_dual_frame(b, ib, frames, sb), map_a, map_b, energy,
-                                         req.hessian(), out.value, out.gradient, out.hessian);
+    static constexpr RelativeMap<relative_dofs<A>> map_a = relative_map<A, &local_a>();
+    static constexpr RelativeMap<relative_dofs<B>> map_b = relative_map<B, &local_b>();
+    frame_pair_derivatives<dofs, relative_dofs<A>, relative_dofs<B>>(
+        side_relative_frame(a, ia, frames, sa), side_relative_frame(b, ib, frames, sb), map_a, map_b, energy,
+        req.hessian(), out.value, out.gradient, out.hessian);
     if (req.hessian()) project_psd(out.hessian, req.projection); // any size: one dynamic eigensolver
     return std::isfinite(out.value) && out.gradient.allFinite() &&
            (!req.hessian() || out.hessian.allFinite());
