@@ -86,7 +86,7 @@ Run run_scene(Sim& sim, const contact::Primitives& P, int nv, int frames, bool w
 }
 
 Run run(int n, int frames, int substeps, bool with_contact, bool no_retry, bool progress,
-        contact::BroadPhase broad = contact::BroadPhase::bvh) {
+        contact::BroadPhase broad = contact::BroadPhase::bvh, bool reuse_broad_phase = true) {
   GenerateOptions go;
   go.material.young = 2e5;
   go.material.poisson = 0.3;
@@ -121,6 +121,7 @@ Run run(int n, int frames, int substeps, bool with_contact, bool no_retry, bool 
   co.thickness = 2e-3;
   co.friction = 0.3;
   co.broad_phase = broad;
+  co.reuse_broad_phase = reuse_broad_phase;
   // primitives from the complex: the cloth's triangles and the ball's boundary triangles
   const auto stage = contact::make_contact(c, model.mass(), co);
   const contact::Primitives& P = stage->primitives();
@@ -230,6 +231,18 @@ int main(int argc, char** argv) {
       res.set(k + "hash_contact_ms_per_frame", 1e3 * hs.contact_seconds / F);
       res.set(k + "hash_over_bvh_contact", hs.contact_seconds / on.contact_seconds);
       res.set(k + "hash_same_pairs", same ? 1 : 0);
+    }
+    { // the trees built at every broad phase instead of refitted from step to step: same pairs, time
+      const Run rb = run(n, frames, substeps, true, no_retry, false, contact::BroadPhase::bvh, false);
+      const bool same = rb.contact.broad_phase_pairs == on.contact.broad_phase_pairs &&
+                        rb.contact.ccd_queries == on.contact.ccd_queries && rb.newton == on.newton;
+      std::printf("         BVH refitted / built per call: contact stage %.2f / %.2f ms per frame (%.2fx), "
+                  "same pairs and trajectory: %s\n",
+                  1e3 * on.contact_seconds / F, 1e3 * rb.contact_seconds / F,
+                  rb.contact_seconds / on.contact_seconds, same ? "yes" : "NO");
+      res.set(k + "rebuilt_contact_ms_per_frame", 1e3 * rb.contact_seconds / F);
+      res.set(k + "rebuilt_over_refitted_contact", rb.contact_seconds / on.contact_seconds);
+      res.set(k + "rebuilt_same_pairs", same ? 1 : 0);
     }
     int hits = 0;
     for (int h : on.contact.ccd_hits)

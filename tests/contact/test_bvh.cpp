@@ -249,3 +249,52 @@ TEST_CASE("primitives_from_complex: tet boundary + shell triangle + rod") {
   CHECK(P.edges.size() == 10);   // 6 tet edges, the shell's 1-4, 4-5, 5-1, the rod
   CHECK(P.component_count == 2); // tet + shell share vertex 1; the rod is alone
 }
+
+TEST_CASE("BroadPhaseCache: refitted trees give the uncached candidates; a scrambled soup rebuilds them") {
+  std::mt19937_64 g(11);
+  std::uniform_real_distribution<double> U(0, 4), D(-0.3, 0.3), W(-0.02, 0.02);
+  const int nt = 200;
+  std::vector<Vec3> x;
+  std::vector<std::array<int, 3>> tris;
+  for (int t = 0; t < nt; ++t) {
+    const Vec3 c(U(g), U(g), U(g));
+    for (int k = 0; k < 3; ++k)
+      x.push_back(c + Vec3(D(g), D(g), D(g)));
+    tris.push_back({3 * t, 3 * t + 1, 3 * t + 2}); // separate triangles: each keeps its size below
+  }
+  const auto P = make_primitives(int(x.size()), tris, {}, {});
+  const CollisionFilter f;
+  BroadPhaseCache cache;
+  auto same = [&](const std::vector<Vec3>& x0, const std::vector<Vec3>& x1) {
+    const auto ref = candidate_pairs(P, x0, x1, 0.02, f);
+    const auto got = candidate_pairs(P, x0, x1, 0.02, f, BroadPhase::bvh, &cache);
+    CHECK(got.point_triangle == ref.point_triangle);
+    CHECK(got.edge_edge == ref.edge_edge);
+    return !ref.point_triangle.empty() && !ref.edge_edge.empty();
+  };
+  // Twenty small steps (a jitter of 2 % of a triangle's size): refits only, one build per tree.
+  for (int step = 0; step < 20; ++step) {
+    std::vector<Vec3> x1 = x;
+    for (Vec3& p : x1)
+      p += Vec3(W(g), W(g), W(g));
+    CHECK(same(x, x1));
+    x = x1;
+  }
+  CHECK(cache.triangles.builds() == 1);
+  CHECK(cache.edges.builds() == 1);
+  CHECK(cache.points.builds() == 1);
+  // The triangles swap places (each moved to a random other triangle's place): the refitted tree's
+  // internal boxes span the whole soup, its inflation far above twice the build's, so it is rebuilt.
+  std::vector<Vec3> y = x;
+  std::vector<int> perm(nt);
+  for (int t = 0; t < nt; ++t)
+    perm[size_t(t)] = t;
+  std::shuffle(perm.begin(), perm.end(), g);
+  for (int t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k)
+      y[size_t(3 * t + k)] = x[size_t(3 * perm[size_t(t)] + k)];
+  CHECK(same(y, y));
+  CHECK(cache.triangles.builds() == 2);
+  CHECK(cache.edges.builds() == 2);
+  CHECK(cache.points.builds() == 2);
+}

@@ -325,11 +325,18 @@ enum class BroadPhase {
   hash, ///< spatial_hash.hpp: uniform grid of the mean box size
 };
 
+/// The bvh broad phase's trees kept across candidate_pairs calls on one Primitives (BvhCache).
+struct BroadPhaseCache {
+  BvhCache points, triangles, edges;
+};
+
 /// Candidate point-triangle and edge-edge pairs for the step x0 -> x1 (x0 == x1: proximity at one
-/// configuration): broad phase on the swept boxes, then the pair rules. Sorted.
+/// configuration): broad phase on the swept boxes, then the pair rules. Sorted. With a cache (bvh
+/// broad phase) the trees of the previous call on the same P are refitted instead of built: the same
+/// candidates.
 inline Candidates candidate_pairs(const Primitives& P, std::span<const Vec3> x0, std::span<const Vec3> x1,
                                   double thickness, const CollisionFilter& filter = {},
-                                  BroadPhase broad = BroadPhase::bvh) {
+                                  BroadPhase broad = BroadPhase::bvh, BroadPhaseCache* cache = nullptr) {
   const SweptBoxes B = swept_boxes(P, x0, x1, thickness);
   Candidates C;
   auto on_point_triangle = [&](int p, int t) {
@@ -341,6 +348,10 @@ inline Candidates candidate_pairs(const Primitives& P, std::span<const Vec3> x0,
   if (broad == BroadPhase::hash) {
     SpatialHash::query(B.points, B.triangles, on_point_triangle);
     SpatialHash::self_query(B.edges, on_edge_edge);
+  } else if (cache != nullptr) {
+    const Bvh& tris = cache->triangles.update(B.triangles);
+    cache->points.update(B.points).query(tris, on_point_triangle);
+    cache->edges.update(B.edges).self_query(on_edge_edge);
   } else {
     const Bvh points(B.points), tris(B.triangles), edges(B.edges);
     points.query(tris, on_point_triangle);

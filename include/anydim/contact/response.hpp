@@ -111,6 +111,9 @@ struct ContactOptions {
   int max_zone_iterations = 500;            ///< rigid impact zone re-detections before step_error, >= 1
   bool self_contact = true;                 ///< contact between primitives of one component
   BroadPhase broad_phase = BroadPhase::bvh; ///< candidate search (same pairs either way; timing only)
+  /// bvh: a contact stage refits its trees from step to step (BroadPhaseCache) instead of building
+  /// them at each of a step's broad phases (same pairs either way; timing only).
+  bool reuse_broad_phase = true;
   CollisionFilter filter;           ///< per-component rules (its self_contact is replaced by the above)
   double repulsion_stiffness = 1e4; ///< k [1/s^2] of the proximity spring, >= 0 (0: inelastic only)
   bool check_initial_intersections = true;   ///< first call: intersecting start raises input_error (CGAL)
@@ -197,6 +200,7 @@ struct PairRules {
   std::span<const double> thickness_of, friction_of;
   double thickness = 0, friction = 0, max_thickness = 0;
   BroadPhase broad_phase = BroadPhase::bvh;
+  BroadPhaseCache* cache = nullptr; // the caller's trees, refitted call to call (null: built per call)
 
   PairRules(const Primitives& prims, const ContactOptions& o)
       : P(&prims), thickness_of(o.component_thickness), friction_of(o.component_friction),
@@ -313,7 +317,7 @@ inline std::array<Vec3, 4> gather(const std::array<int, 4>& vid, std::span<const
 inline int proximity_stage(const Primitives& P, const ContactOptions& o, const PairRules& pr,
                            const CollisionFilter& f, const PairSkip& skip, const State& s,
                            ContactReport& rep) {
-  const Candidates C = candidate_pairs(P, s.x0, s.x0, pr.max_thickness, f, pr.broad_phase);
+  const Candidates C = candidate_pairs(P, s.x0, s.x0, pr.max_thickness, f, pr.broad_phase, pr.cache);
   rep.broad_phase_pairs += static_cast<int>(C.point_triangle.size() + C.edge_edge.size());
   int close = 0;
   auto one = [&](bool ee, int i, int j) {
@@ -348,7 +352,7 @@ inline int proximity_stage(const Primitives& P, const ContactOptions& o, const P
 /// (ContactOptions::ignore_initial_proximity).
 inline int exclude_proximity(const Primitives& P, std::span<const Vec3> x, const PairRules& pr,
                              const CollisionFilter& f, PairSkip& skip) {
-  const Candidates C = candidate_pairs(P, x, x, pr.max_thickness, f, pr.broad_phase);
+  const Candidates C = candidate_pairs(P, x, x, pr.max_thickness, f, pr.broad_phase, pr.cache);
   int n = 0;
   auto one = [&](bool ee, int i, int j) {
     const auto vid = pair_vertices(P, ee, i, j);
@@ -386,7 +390,7 @@ inline std::vector<CcdHit> detect(const Primitives& P, const PairRules& pr, cons
     disp[i] = (x1[i] - s.x0[i]).norm();
   }
   const Candidates C =
-      candidate_pairs(P, s.x0, x1, ccd_thickness_fraction * pr.max_thickness, f, pr.broad_phase);
+      candidate_pairs(P, s.x0, x1, ccd_thickness_fraction * pr.max_thickness, f, pr.broad_phase, pr.cache);
   rep.broad_phase_pairs += static_cast<int>(C.point_triangle.size() + C.edge_edge.size());
   std::vector<CcdHit> hits;
   CcdOptions copt;
@@ -529,18 +533,20 @@ inline void check_state(const State& s, const Primitives& P) {
 
 } // namespace detail
 
-/// Stages a-c of the header comment on per-vertex arrays. Modifies v in place.
+/// Stages a-c of the header comment on per-vertex arrays. Modifies v in place. `cache` (optional)
+/// keeps the bvh broad phase's trees from call to call on the same P (BroadPhaseCache).
 template <int = 0>
 ContactReport resolve_contacts(const Primitives& P, const ContactOptions& o, std::span<const Vec3> x0,
                                std::span<Vec3> v, std::span<const double> inverse_mass, double h,
-                               const PairSkip& skip = {}) {
+                               const PairSkip& skip = {}, BroadPhaseCache* cache = nullptr) {
   const double t_start = seconds_now();
   check_contact_options(o, P);
   const detail::State s{x0, v, inverse_mass, h};
   detail::check_state(s, P);
   CollisionFilter f = o.filter;
   f.self_contact = o.self_contact;
-  const detail::PairRules pr(P, o);
+  detail::PairRules pr(P, o);
+  pr.cache = cache;
   ContactReport rep;
   double t0 = seconds_now();
   rep.proximity_pairs = detail::proximity_stage(P, o, pr, f, skip, s, rep);
@@ -732,7 +738,8 @@ public:
         (void)detail::exclude_proximity(P_, x0, detail::PairRules(P_, o_), f, skip_);
       checked_ = true;
     }
-    ContactReport rep = resolve_contacts(P_, o_, x0, vel, w, h, skip_);
+    ContactReport rep =
+        resolve_contacts(P_, o_, x0, vel, w, h, skip_, o_.reuse_broad_phase ? &cache_ : nullptr);
     for (int i = 0; i < nv; ++i)
       for (int c = 0; c < 3; ++c)
         if (!fixed[static_cast<std::size_t>(3 * i + c)]) v[3 * i + c] = vel[static_cast<std::size_t>(i)][c];
@@ -744,6 +751,7 @@ private:
   ContactOptions o_;
   std::vector<double> mass_;
   PairSkip skip_;
+  BroadPhaseCache cache_; // the broad phase's trees, refitted step to step (same candidates)
   bool checked_ = false;
 };
 using BridsonContact = BridsonContactStage<>;
