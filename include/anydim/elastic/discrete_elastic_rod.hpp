@@ -207,8 +207,8 @@ public:
     frame_pair_derivatives<11, 4, 4>(f[0], f[1], map[0], map[1], energy, req.hessian(), out.value,
                                      out.gradient, out.hessian);
     if (req.hessian()) project_psd<11>(out.hessian, req.projection);
-    return std::isfinite(out.value) && out.gradient.allFinite() &&
-           (!req.hessian() || out.hessian.allFinite());
+    return std::isfinite(out.value) && all_finite(out.gradient) &&
+           (!req.hessian() || all_finite(out.hessian));
   }
 
   /// After an accepted step (frames already transported): store each joint's reference twist, the

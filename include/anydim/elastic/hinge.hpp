@@ -67,7 +67,7 @@ inline bool dihedral_angle(const Vec3& xa, const Vec3& xb, const Vec3& p, const 
   g.segment<3>(3) = sp * u1 + sq * u2;
   g.segment<3>(6) = -u1;
   g.segment<3>(9) = -u2;
-  if (order != EvalOrder::hessian) return g.allFinite();
+  if (order != EvalOrder::hessian) return all_finite(g);
 
   // du = N/|N|^2 (d|e|) + |e|/|N|^2 (I - 2 n n^T) dN, with the dN/dx blocks of the header comment,
   // assembled 3 x 3 block by block (vertex j = xa, xb, p, q): the zero blocks (dN1/dq, dN2/dp,
@@ -93,17 +93,21 @@ inline bool dihedral_angle(const Vec3& xa, const Vec3& xb, const Vec3& p, const 
                                 Vec3::Zero()};
   const std::array<Vec3, 4> dsq{il2 * (-e - r2 + 2.0 * sq * e), il2 * (r2 - 2.0 * sq * e), Vec3::Zero(),
                                 il2 * e};
+  // Block (i, j) = d(grad_i theta)/dx_j, for i <= j only: the exact Hessian is symmetric, so the
+  // lower blocks are the upper ones transposed and the diagonal blocks are symmetrised (round-off).
   auto& H = out.hessian;
   for (int j = 0; j < 4; ++j) {
     const auto J = static_cast<std::size_t>(j);
     const Mat3 us = u1 * dsp[J].transpose() + u2 * dsq[J].transpose();
-    H.block<3, 3>(0, 3 * j) = (1.0 - sp) * du1[J] + (1.0 - sq) * du2[J] - us;
-    H.block<3, 3>(3, 3 * j) = sp * du1[J] + sq * du2[J] + us;
-    H.block<3, 3>(6, 3 * j) = -du1[J];
-    H.block<3, 3>(9, 3 * j) = -du2[J];
+    const std::array<Mat3, 4> rows{(1.0 - sp) * du1[J] + (1.0 - sq) * du2[J] - us,
+                                   sp * du1[J] + sq * du2[J] + us, -du1[J], -du2[J]};
+    for (int i = 0; i < j; ++i) {
+      H.block<3, 3>(3 * i, 3 * j) = rows[static_cast<std::size_t>(i)];
+      H.block<3, 3>(3 * j, 3 * i) = rows[static_cast<std::size_t>(i)].transpose();
+    }
+    H.block<3, 3>(3 * j, 3 * j) = 0.5 * (rows[J] + rows[J].transpose());
   }
-  H = 0.5 * (H + H.transpose()).eval(); // exact Hessian is symmetric; remove round-off asymmetry
-  return H.allFinite();
+  return all_finite(H);
 }
 
 /// Energy term: hinge bending on edge-adjacent triangle pairs (eq. 4.12).
@@ -181,7 +185,8 @@ public:
         // Gauss-Newton: k grad theta grad theta^T, PSD by construction and exact at the rest angle
         out.hessian = h.stiffness * (a.gradient * a.gradient.transpose());
       } else {
-        out.hessian = h.stiffness * (a.gradient * a.gradient.transpose() + d * a.hessian);
+        out.hessian.noalias() = (h.stiffness * d) * a.hessian;
+        out.hessian.noalias() += h.stiffness * a.gradient * a.gradient.transpose();
         // theta is translation invariant: the 9 x 9 reduced projection equals project_psd<12>
         project_psd_translation_invariant<4>(out.hessian, req.projection);
       }

@@ -155,7 +155,7 @@ public:
         out.hessian.template middleRows<3>(3 * m) = vol * row;
       }
     }
-    return std::isfinite(out.value) && out.gradient.allFinite();
+    return std::isfinite(out.value) && all_finite(out.gradient);
   }
 
 private:

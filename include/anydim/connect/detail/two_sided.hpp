@@ -204,8 +204,8 @@ struct TwoSided {
         side_relative_frame(a, ia, frames, sa), side_relative_frame(b, ib, frames, sb), map_a, map_b, energy,
         req.hessian(), out.value, out.gradient, out.hessian);
     if (req.hessian()) project_psd(out.hessian, req.projection); // any size: one dynamic eigensolver
-    return std::isfinite(out.value) && out.gradient.allFinite() &&
-           (!req.hessian() || out.hessian.allFinite());
+    return std::isfinite(out.value) && all_finite(out.gradient) &&
+           (!req.hessian() || all_finite(out.hessian));
   }
 
   /// The same derivatives by the direct two-stage chain rule (frames with Dual<P>, E with Dual<18>
@@ -251,7 +251,7 @@ struct TwoSided {
         for (int q = 0; q < pb; ++q)
           out.hessian(local_b(p), local_b(q)) += g[9 + r] * vb.dd(p, q);
     }
-    return std::isfinite(out.value) && out.gradient.allFinite() && out.hessian.allFinite();
+    return std::isfinite(out.value) && all_finite(out.gradient) && all_finite(out.hessian);
   }
 };
 
