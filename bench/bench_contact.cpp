@@ -220,30 +220,24 @@ int main(int argc, char** argv) {
     std::printf("         per frame on: %.1f line-search backtracks, %.1f factorisations, %.1f regularised\n",
                 static_cast<double>(on.backtracks) / F, static_cast<double>(on.factorizations) / F,
                 static_cast<double>(on.regularisations) / F);
-    if (!args.has("--no-hash")) { // the same run with the spatial hash broad phase: same pairs, time
-      const Run hs = run(n, frames, substeps, true, no_retry, false, contact::BroadPhase::hash);
-      const bool same = hs.contact.broad_phase_pairs == on.contact.broad_phase_pairs &&
-                        hs.contact.ccd_queries == on.contact.ccd_queries && hs.newton == on.newton;
-      std::printf("         broad phase BVH / spatial hash: contact stage %.2f / %.2f ms per frame (%.2fx), "
-                  "same pairs and trajectory: %s\n",
-                  1e3 * on.contact_seconds / F, 1e3 * hs.contact_seconds / F,
-                  hs.contact_seconds / on.contact_seconds, same ? "yes" : "NO");
-      res.set(k + "hash_contact_ms_per_frame", 1e3 * hs.contact_seconds / F);
-      res.set(k + "hash_over_bvh_contact", hs.contact_seconds / on.contact_seconds);
-      res.set(k + "hash_same_pairs", same ? 1 : 0);
-    }
-    { // the trees built at every broad phase instead of refitted from step to step: same pairs, time
-      const Run rb = run(n, frames, substeps, true, no_retry, false, contact::BroadPhase::bvh, false);
-      const bool same = rb.contact.broad_phase_pairs == on.contact.broad_phase_pairs &&
-                        rb.contact.ccd_queries == on.contact.ccd_queries && rb.newton == on.newton;
-      std::printf("         BVH refitted / built per call: contact stage %.2f / %.2f ms per frame (%.2fx), "
-                  "same pairs and trajectory: %s\n",
-                  1e3 * on.contact_seconds / F, 1e3 * rb.contact_seconds / F,
-                  rb.contact_seconds / on.contact_seconds, same ? "yes" : "NO");
-      res.set(k + "rebuilt_contact_ms_per_frame", 1e3 * rb.contact_seconds / F);
-      res.set(k + "rebuilt_over_refitted_contact", rb.contact_seconds / on.contact_seconds);
-      res.set(k + "rebuilt_same_pairs", same ? 1 : 0);
-    }
+    // the same run with another broad phase (same pairs and trajectory expected; only the time differs)
+    auto compare = [&](const Run& other, const char* what, const std::string& key) {
+      const bool same = other.contact.broad_phase_pairs == on.contact.broad_phase_pairs &&
+                        other.contact.ccd_queries == on.contact.ccd_queries && other.newton == on.newton;
+      std::printf(
+          "         %s: contact stage %.2f / %.2f ms per frame (%.2fx), same pairs and trajectory: %s\n",
+          what, 1e3 * on.contact_seconds / F, 1e3 * other.contact_seconds / F,
+          other.contact_seconds / on.contact_seconds, same ? "yes" : "NO");
+      res.set(k + key + "_contact_ms_per_frame", 1e3 * other.contact_seconds / F);
+      res.set(k + key + "_over_bvh_contact", other.contact_seconds / on.contact_seconds);
+      res.set(k + key + "_same_pairs", same ? 1 : 0);
+    };
+    if (!args.has("--no-hash"))
+      compare(run(n, frames, substeps, true, no_retry, false, contact::BroadPhase::hash),
+              "broad phase BVH / spatial hash", "hash");
+    // the trees built at every broad phase instead of refitted from step to step
+    compare(run(n, frames, substeps, true, no_retry, false, contact::BroadPhase::bvh, false),
+            "BVH refitted / built per call", "rebuilt");
     int hits = 0;
     for (int h : on.contact.ccd_hits)
       hits += h;

@@ -47,24 +47,6 @@ SideInputs<S> gather(const S& s, const Configuration& c) {
   return in;
 }
 
-/// The side's frame as a Dual<P> function of its local DOFs (vertex coordinates, then angles),
-/// oriented by `sign` (oriented()). A free function: one instantiation per side type, shared by every
-/// connection kind that has this side.
-template <Side S>
-DirectorFrame<Dual<side_dofs<S>>> side_dual_frame(const S& s, const SideInputs<S>& in,
-                                                  const RodFrames* frames, int sign) {
-  using D = Dual<side_dofs<S>>;
-  std::array<Vec3T<D>, S::vertex_slots> x;
-  std::array<D, S::angle_slots> th;
-  for (int k = 0; k < S::vertex_slots; ++k)
-    for (int j = 0; j < 3; ++j)
-      x[static_cast<std::size_t>(k)][j] = D::variable(in.x[static_cast<std::size_t>(k)][j], 3 * k + j);
-  for (int k = 0; k < S::angle_slots; ++k)
-    th[static_cast<std::size_t>(k)] =
-        D::variable(in.theta[static_cast<std::size_t>(k)], 3 * S::vertex_slots + k);
-  return oriented<D>(s.template frame<D>(x, th, frames), sign);
-}
-
 /// Every side's frame is translation invariant (it reads positions only through x_k - x_0, side
 /// concept), so its derivatives are taken over the differences and the angles: 3 fewer variables
 /// (a shell edge side's Dual<9> becomes a Dual<6>, a rod side's Dual<7> a Dual<4>: a third to a half
@@ -73,22 +55,37 @@ DirectorFrame<Dual<side_dofs<S>>> side_dual_frame(const S& s, const SideInputs<S
 template <Side S>
 inline constexpr int relative_dofs = 3 * (S::vertex_slots - 1) + S::angle_slots;
 
-/// The side's frame as a Dual<relative_dofs> function of (x_1 - x_0, ..., angles): x_0 enters as a
-/// constant, x_k (k >= 1) as variables 3 (k - 1) + c (moving x_k with x_0 held is moving x_k - x_0).
+/// The side's frame, oriented by `sign` (oriented()), as a Dual function of the vertex coordinates
+/// from slot `First` on, then the angles: First = 0 all local DOFs (side_dual_frame, Dual<side_dofs>),
+/// First = 1 the differences x_k - x_0 (side_relative_frame, Dual<relative_dofs>: x_0 enters as a
+/// constant and x_k as variables 3 (k - 1) + c, since moving x_k with x_0 held is moving x_k - x_0).
+/// Free functions: one instantiation per side type, shared by every connection kind with this side.
+template <Side S, int First>
+DirectorFrame<Dual<3 * (S::vertex_slots - First) + S::angle_slots>>
+side_frame_from(const S& s, const SideInputs<S>& in, const RodFrames* frames, int sign) {
+  using D = Dual<3 * (S::vertex_slots - First) + S::angle_slots>;
+  std::array<Vec3T<D>, S::vertex_slots> x;
+  std::array<D, S::angle_slots> th;
+  for (int k = 0; k < First; ++k)
+    x[static_cast<std::size_t>(k)] = in.x[static_cast<std::size_t>(k)].template cast<D>();
+  for (int k = First; k < S::vertex_slots; ++k)
+    for (int j = 0; j < 3; ++j)
+      x[static_cast<std::size_t>(k)][j] =
+          D::variable(in.x[static_cast<std::size_t>(k)][j], 3 * (k - First) + j);
+  for (int k = 0; k < S::angle_slots; ++k)
+    th[static_cast<std::size_t>(k)] =
+        D::variable(in.theta[static_cast<std::size_t>(k)], 3 * (S::vertex_slots - First) + k);
+  return oriented<D>(s.template frame<D>(x, th, frames), sign);
+}
+template <Side S>
+DirectorFrame<Dual<side_dofs<S>>> side_dual_frame(const S& s, const SideInputs<S>& in,
+                                                  const RodFrames* frames, int sign) {
+  return side_frame_from<S, 0>(s, in, frames, sign);
+}
 template <Side S>
 DirectorFrame<Dual<relative_dofs<S>>> side_relative_frame(const S& s, const SideInputs<S>& in,
                                                           const RodFrames* frames, int sign) {
-  using D = Dual<relative_dofs<S>>;
-  std::array<Vec3T<D>, S::vertex_slots> x;
-  std::array<D, S::angle_slots> th;
-  x[0] = in.x[0].template cast<D>();
-  for (int k = 1; k < S::vertex_slots; ++k)
-    for (int j = 0; j < 3; ++j)
-      x[static_cast<std::size_t>(k)][j] = D::variable(in.x[static_cast<std::size_t>(k)][j], 3 * (k - 1) + j);
-  for (int k = 0; k < S::angle_slots; ++k)
-    th[static_cast<std::size_t>(k)] =
-        D::variable(in.theta[static_cast<std::size_t>(k)], 3 * (S::vertex_slots - 1) + k);
-  return oriented<D>(s.template frame<D>(x, th, frames), sign);
+  return side_frame_from<S, 1>(s, in, frames, sign);
 }
 
 /// Layout of the stencil of two sides sharing S::shared_vertices vertices.
