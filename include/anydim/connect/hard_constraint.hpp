@@ -49,14 +49,15 @@ bool constraint_rows(const A& a, const B& b, int sa, int sb, const Configuration
                      Eigen::Matrix<double, R, 1>& C, Eigen::Matrix<double, R, TwoSided<A, B>::dofs>& J) {
   using L = TwoSided<A, B>;
   const RodFrames* frames = c.frames();
-  const auto da = side_dual_frame(a, gather(a, c), frames, sa);
-  const auto db = side_dual_frame(b, gather(b, c), frames, sb);
+  const auto da = side_relative_frame(a, gather(a, c), frames, sa);
+  const auto db = side_relative_frame(b, gather(b, c), frames, sb);
   // C over the rotation-vector perturbations of both frames (elastic/frame_energy.hpp)
   using D = Dual<6>;
   const std::array<D, R> v =
       f(perturbed_frame<6>(frame_values(da), 0), perturbed_frame<6>(frame_values(db), 3));
-  const Eigen::Matrix<double, 6, L::dofs> Jphi = pair_rotation_jacobian<L::dofs, L::pa, L::pb>(
-      da, db, L::template local_map<L::pa, &L::local_a>(), L::template local_map<L::pb, &L::local_b>());
+  const Eigen::Matrix<double, 6, L::dofs> Jphi =
+      pair_rotation_jacobian<L::dofs, relative_dofs<A>, relative_dofs<B>>(
+          da, db, L::template relative_map<A, &L::local_a>(), L::template relative_map<B, &L::local_b>());
   for (int k = 0; k < R; ++k) {
     C[k] = v[static_cast<std::size_t>(k)].value();
     J.row(k) = v[static_cast<std::size_t>(k)].gradient().transpose() * Jphi;

@@ -192,18 +192,8 @@ public:
       return T(p.bending + p.twisting);
     };
     // local DOFs of edge k: (x_{k+1} - x_k, theta_k)
-    static const std::array<Eigen::Matrix<double, 4, 11>, 2> map = [] {
-      std::array<Eigen::Matrix<double, 4, 11>, 2> m;
-      for (int k = 0; k < 2; ++k) {
-        m[static_cast<std::size_t>(k)].setZero();
-        for (int c = 0; c < 3; ++c) {
-          m[static_cast<std::size_t>(k)](c, 3 * k + c) = -1.0;
-          m[static_cast<std::size_t>(k)](c, 3 * (k + 1) + c) = 1.0;
-        }
-        m[static_cast<std::size_t>(k)](3, 9 + k) = 1.0;
-      }
-      return m;
-    }();
+    static constexpr std::array<RelativeMap<4>, 2> map{
+        {{{3, 4, 5, 9}, {0, 1, 2, -1}}, {{6, 7, 8, 10}, {3, 4, 5, -1}}}};
     frame_pair_derivatives<11, 4, 4>(f[0], f[1], map[0], map[1], energy, req.hessian(), out.value,
                                      out.gradient, out.hessian);
     if (req.hessian()) project_psd<11>(out.hessian, req.projection);

@@ -110,46 +110,10 @@ std::array<double, Dual<P>::packed> curvature_term(const DirectorFrame<Dual<P>>&
 
 } // namespace detail
 
-/// How a side's P local DOFs enter the N stencil DOFs: an index array (local DOF p is stencil DOF
-/// idx[p]; injective) or a dense P x N matrix L (local = L * stencil, e.g. an edge vector
-/// x_b - x_a as the local DOFs of a frame that depends on positions only through it).
-template <int P>
-void scatter_columns(const Eigen::Matrix<double, 3, P>& Jl, const std::array<int, P>& idx, int row0,
-                     auto& J) {
-  for (int p = 0; p < P; ++p)
-    J.template block<3, 1>(row0, idx[static_cast<std::size_t>(p)]) += Jl.col(p);
-}
-template <int P, int N>
-void scatter_columns(const Eigen::Matrix<double, 3, P>& Jl, const Eigen::Matrix<double, P, N>& L, int row0,
-                     Eigen::Matrix<double, 6, N>& J) {
-  J.template middleRows<3>(row0).noalias() += Jl * L;
-}
-template <int P, int N>
-void scatter_packed(const std::array<double, Dual<P>::packed>& acc, const std::array<int, P>& idx,
-                    Eigen::Matrix<double, N, N>& hess) {
-  int k = 0;
-  for (int p = 0; p < P; ++p)
-    for (int q = p; q < P; ++q, ++k) {
-      const double v = acc[static_cast<std::size_t>(k)];
-      const int a = idx[static_cast<std::size_t>(p)], b = idx[static_cast<std::size_t>(q)];
-      hess(a, b) += v;
-      if (p != q) hess(b, a) += v;
-    }
-}
-template <int P, int N>
-void scatter_packed(const std::array<double, Dual<P>::packed>& acc, const Eigen::Matrix<double, P, N>& L,
-                    Eigen::Matrix<double, N, N>& hess) {
-  Eigen::Matrix<double, P, P> C;
-  int k = 0;
-  for (int p = 0; p < P; ++p)
-    for (int q = p; q < P; ++q, ++k)
-      C(p, q) = C(q, p) = acc[static_cast<std::size_t>(k)];
-  hess.noalias() += L.transpose() * (C * L);
-}
-
-/// A frame of positions through their differences: local DOF p is stencil DOF plus[p] minus stencil
-/// DOF minus[p] (minus[p] < 0: plus[p] alone), e.g. the coordinates of x_k - x_0 for a translation
-/// invariant frame, whose Dual then needs 3 fewer variables (connect/detail/two_sided.hpp).
+/// How a frame's P local DOFs enter the N stencil DOFs: local DOF p is stencil DOF plus[p] minus
+/// stencil DOF minus[p] (minus[p] < 0: plus[p] alone). Every frame here is translation invariant, so
+/// its local DOFs are the coordinates of x_k - x_0 and its angles: a rod edge's (x_1 - x_0, theta),
+/// a connection side's (connect/detail/two_sided.hpp), 3 fewer Dual variables than the positions.
 template <int P>
 struct RelativeMap {
   std::array<int, P> plus{}, minus{};
@@ -218,8 +182,7 @@ inline void frame_pair_chain_rule(int n, const double* J, const double* g, const
 
 /// Value, gradient and (optionally) Hessian of energy(F_A, F_B) over an N-DOF stencil, given the
 /// two frames as Dual<PA> / Dual<PB> functions of their sides' local DOFs and the stencil index of
-/// each local DOF (ia, ib: index arrays or linear maps, see scatter_columns; the sides may share
-/// stencil DOFs). `energy` is a
+/// each local DOF (ia, ib: RelativeMap; the sides may share stencil DOFs). `energy` is a
 /// generic callable (T = double and Dual<6>). grad and hess are overwritten.
 template <int N, int PA, int PB, class MapA, class MapB, class Energy>
 void frame_pair_derivatives(const DirectorFrame<Dual<PA>>& fa, const DirectorFrame<Dual<PB>>& fb,

@@ -71,7 +71,8 @@ inline bool dihedral_angle(const Vec3& xa, const Vec3& xb, const Vec3& p, const 
 
   // du = N/|N|^2 (d|e|) + |e|/|N|^2 (I - 2 n n^T) dN, with the dN/dx blocks of the header comment,
   // assembled 3 x 3 block by block (vertex j = xa, xb, p, q): the zero blocks (dN1/dq, dN2/dp,
-  // d|e|/dp, ...) are never formed, 2.5x fewer instructions than 3 x 12 block products.
+  // d|e|/dp, ...) are never formed (18 % fewer instructions than the 3 x 12 block products it
+  // replaced, callgrind on the coupled frisbee).
   // P skew(v) = |e|/|N|^2 (skew(v) - 2 n (n x v)^T), since n^T skew(v) = (n x v)^T.
   const double c1 = l / A1, c2 = l / A2;
   auto p_skew = [](double c, const Vec3& n, const Vec3& v) -> Mat3 {

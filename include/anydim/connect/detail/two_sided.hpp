@@ -170,14 +170,6 @@ struct TwoSided {
     return m;
   }
 
-  template <int P, int (*Map)(int)>
-  static constexpr std::array<int, P> local_map() {
-    std::array<int, P> m{};
-    for (int p = 0; p < P; ++p)
-      m[static_cast<std::size_t>(p)] = Map(p);
-    return m;
-  }
-
   /// Exact value / gradient / Hessian of E(f_A, f_B) over the stencil. `energy(fa, fb)` is a generic
   /// callable returning T for Frame<T> arguments (T = double and Dual<6>); `sa`, `sb` orient the
   /// frames (oriented()). The derivatives go through the rotation-vector reduction of
